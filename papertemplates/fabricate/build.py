@@ -186,109 +186,213 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
     """
     notes: list[str] = []
     factor = model_scale(mesh, profile.model, profile.source)
-    mm = scaled_mesh(mesh, factor)
+    mm, slivers = _clean_mesh(scaled_mesh(mesh, factor), profile, notes)
+    sheet = unfolding_sheet(profile)
+    _check_faces_fit(mm, sheet, profile, factor)
+    eps = tol.length("overlap", max(profile.paper.width, profile.paper.height))
+    net = _unfold(mm, sheet, profile, notes, progress)
+    tabbed = _tabbed_templates(mm, net, sheet, profile, eps, tol, notes)
+    outlines = _outlines(tabbed.templates, tabbed.tabs_of(), tabbed.roles, tabbed.ft, tabbed.fp, mm)
+    notes.extend(_too_small_notes(outlines))
+    placements = _placements(outlines, profile)
+    placed_net, placed_pts = _placed_net(net, mm, tabbed.templates, placements, profile, tol)
+    dropped: dict[str, list] = {"vertex": [], "edge": [], "template": []}
+    sheets = _sheets(mm, profile, tabbed, outlines, placements, placed_pts, dropped)
+    kept = label_counts(profile, mm, tabbed.roles, len(tabbed.templates), sheets, dropped)
+    notes.extend(_label_notes(profile, kept, dropped))
+    notes.extend(_tabless_notes(mm, profile, tabbed))
+    x0, y0, x1, y1 = profile.printable
+    extra = {
+        "profile": profile.name,
+        "paper": {"size": profile.paper.size, "width": profile.paper.width, "height": profile.paper.height,
+                  "printable": [x0, y0, x1, y1]},
+        "unfold_sheet": {"width": sheet.width, "height": sheet.height},
+        "split_templates": tabbed.n_split,
+        "merged_templates": tabbed.n_merged,
+        "unfolded_templates": len(net.templates),
+        "dropped_labels": dropped,
+        "labels_kept": kept,
+        "placements": [{"template": i, "sheet": p.sheet, "rotation": p.rotation, "offset": list(p.offset)}
+                       for i, p in enumerate(placements)],
+    }
+    # the file's look, mapped onto the faces as printed (after scaling and sliver removal)
+    paint = paint_faces(mesh.look, mm.vertices, mm.faces, factor) if mesh.look is not None else None
+    fab = Fabrication(model_name=mesh.name, scale=factor, sheets=tuple(sheets), tabless=tuple(tabbed.tabless),
+                      extra=extra, paint=paint)
+    return FabResult(fab, mm, placed_net, tabbed.roles, tuple(notes), extra, slivers)
+
+
+def _clean_mesh(mm: Mesh, profile: Profile, notes: list[str]) -> tuple[Mesh, SliverReport]:
+    """`mm` without faces narrower than ``model.sliver_width`` (a blade cannot cut them)."""
     mm, slivers = remove_slivers(mm, profile.model.sliver_width)
     if slivers.changed:
         notes.append(f"{slivers.faces_before - slivers.faces_after} faces narrower than "
                      f"{slivers.width:g} mm merged away and {slivers.flipped} re-split "
                      f"(model.sliver_width; the net and the labels follow the cleaned mesh)"
                      + (f"; {slivers.left} remain" if slivers.left else ""))
-    W, H = profile.paper.width, profile.paper.height
-    x0, y0, x1, y1 = profile.printable
-    pw, ph = x1 - x0, y1 - y0
-    scale = max(W, H)
-    eps = tol.length("overlap", scale)
+    return mm, slivers
 
-    sheet = unfolding_sheet(profile)
+
+def _check_faces_fit(mm: Mesh, sheet: Sheet, profile: Profile, factor: float) -> None:
+    """SheetError naming paper, model size and tabs when some face is larger than the sheet."""
     try:
         check_faces_fit(mm, sheet)
     except SheetError as exc:
+        x0, y0, x1, y1 = profile.printable
         room = profile.tabs.width if profile.tabs.enabled else 0.0
         raise SheetError(
-            f"{profile.source}: paper.size: {profile.paper.size} paper ({pw:.0f} x {ph:.0f} mm printable, "
-            f"{room:g} mm kept for tabs on each side) is too small for the model at {factor:.4g} mm per unit: "
-            f"{str(exc).split(';')[0]} (mm); use larger paper, a smaller model size or narrower tabs") from None
-    net = _unfold(mm, sheet, profile, notes, progress)
-    local = list(net.templates)
+            f"{profile.source}: paper.size: {profile.paper.size} paper ({x1 - x0:.0f} x {y1 - y0:.0f} mm "
+            f"printable, {room:g} mm kept for tabs on each side) is too small for the model at {factor:.4g} mm "
+            f"per unit: {str(exc).split(';')[0]} (mm); use larger paper, a smaller model size or narrower tabs"
+        ) from None
+
+
+@dataclass(frozen=True, eq=False)
+class TabbedTemplates:
+    """The templates once their tabs are placed (each template in its own frame, mm).
+
+    templates : the templates, after splits and merges
+    ft : (f,) int64 template of each face
+    fp : (f, 3, 2) float64 each face's corners in its template's frame
+    roles : folds and seams of these templates
+    tabs : the placed tabs
+    tabless : ids of seams without a tab
+    n_split, n_merged : templates split off to open a slit, small templates glued back
+    """
+
+    templates: tuple[Template, ...]
+    ft: np.ndarray
+    fp: np.ndarray
+    roles: EdgeRoles
+    tabs: tuple
+    tabless: tuple[int, ...]
+    n_split: int = 0
+    n_merged: int = 0
+
+    def tabs_of(self) -> list[list]:
+        """The tabs of each template."""
+        out: list[list] = [[] for _ in self.templates]
+        for t in self.tabs:
+            out[t.template].append(t)
+        return out
+
+
+def _tab_net(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance
+             ) -> TabbedTemplates:
+    """Roles and tabs of `local` as they stand."""
+    ft = _face_template(mm.n_faces, local)
+    fp = _face_points(mm.n_faces, local)          # (f, 3, 2) mm, each template in its own frame
+    roles = edge_roles(mm, ft, fp, max(sheet.width, sheet.height), tol)
+    tabs, tabless = place_tabs(mm, roles, ft, fp, profile.tabs, eps)
+    return TabbedTemplates(tuple(local), ft, fp, roles, tuple(tabs), tuple(tabless))
+
+
+def _tabbed_templates(mm: Mesh, net: Net, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance,
+                      notes: list[str]) -> TabbedTemplates:
+    """Tabs on every seam that has room: templates split where a slit leaves none, then small
+    templates glued back onto a neighbour where that loses no tab."""
+    tabbed = _split_for_tabs(mm, list(net.templates), sheet, profile, eps, tol)
+    if profile.tabs.enabled:
+        tabbed = _merge_small(mm, tabbed, sheet, profile, eps, tol)
+    if tabbed.n_split:
+        notes.append(f"{tabbed.n_split} templates split off where a slit left no room for a tab"
+                     + (f"; {tabbed.n_merged} small templates glued back onto a neighbour" if tabbed.n_merged
+                        else ""))
+    elif tabbed.n_merged:
+        notes.append(f"{tabbed.n_merged} small templates glued back onto a neighbour")
+    return tabbed
+
+
+def _split_for_tabs(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance
+                    ) -> TabbedTemplates:
+    """Place tabs; where a tab-less seam's two sides lie on one template, split it and try again."""
     n_split = 0
-    for _ in range(MAX_SPLIT_ROUNDS + 1):
-        n_t = len(local)
-        ft = _face_template(mm.n_faces, local)
-        fp = _face_points(mm.n_faces, local)          # (f, 3, 2) mm, each template in its own frame
-        roles = edge_roles(mm, ft, fp, max(sheet.width, sheet.height), tol)
-        tabs, tabless = place_tabs(mm, roles, ft, fp, profile.tabs, eps)
-        if not profile.tabs.enabled or _ == MAX_SPLIT_ROUNDS:
+    for rounds in range(MAX_SPLIT_ROUNDS + 1):
+        tabbed = _tab_net(mm, local, sheet, profile, eps, tol)
+        if not profile.tabs.enabled or rounds == MAX_SPLIT_ROUNDS:
             break
-        blocked = _blocked_slits(roles, ft, tabless)
-        new = split_templates(local, ft, blocked) if blocked else None
+        blocked = _blocked_slits(tabbed.roles, tabbed.ft, list(tabbed.tabless))
+        new = split_templates(local, tabbed.ft, blocked) if blocked else None
         if new is None:
             break
         n_split += len(new) - len(local)
         local = new
-    n_merged = 0
-    if profile.tabs.enabled:
-        # glue small templates back onto a neighbour where they fit; undo any that close a slit
-        exclude: set[int] = set()
-        for _ in range(3):
-            cand, seeds = merge_small(mm, local, sheet, MERGE_MAX_FACES, eps, frozenset(exclude))
-            if not seeds:
-                break
-            ft2 = _face_template(mm.n_faces, cand)
-            fp2 = _face_points(mm.n_faces, cand)
-            roles2 = edge_roles(mm, ft2, fp2, max(sheet.width, sheet.height), tol)
-            tabs2, tabless2 = place_tabs(mm, roles2, ft2, fp2, profile.tabs, eps)
-            bad = {int(ft2[a]) for a, _ in _blocked_slits(roles2, ft2, tabless2)}
-            if len(tabless2) > len(tabless):
-                lost = np.isin(roles2.side_seam, np.asarray(tabless2, dtype=np.int64))
-                bad |= set(ft2[roles2.side_face[lost]].tolist())
-            newly = {s for s in seeds if int(ft2[s]) in bad}
-            if not newly and len(tabless2) <= len(tabless):
-                local, ft, fp, roles, tabs, tabless = cand, ft2, fp2, roles2, tabs2, tabless2
-                n_merged = len(seeds)
-                break
-            exclude |= newly or set(seeds)
-        n_t = len(local)
-    if n_split:
-        notes.append(f"{n_split} templates split off where a slit left no room for a tab"
-                     + (f"; {n_merged} small templates glued back onto a neighbour" if n_merged else ""))
-    elif n_merged:
-        notes.append(f"{n_merged} small templates glued back onto a neighbour")
-    tabs_of: list[list] = [[] for _ in range(n_t)]
-    for t in tabs:
-        tabs_of[t.template].append(t)
+    return replace(tabbed, n_split=n_split)
 
-    outlines = _outlines(local, tabs_of, roles, ft, fp, mm)
+
+def _merge_small(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profile, eps: float,
+                 tol: Tolerance) -> TabbedTemplates:
+    """Glue small templates back onto a neighbour where they fit; undo any that close a slit or
+    lose a tab."""
+    exclude: set[int] = set()
+    for _ in range(3):
+        cand, seeds = merge_small(mm, list(tabbed.templates), sheet, MERGE_MAX_FACES, eps, frozenset(exclude))
+        if not seeds:
+            break
+        trial = _tab_net(mm, cand, sheet, profile, eps, tol)
+        bad = {int(trial.ft[a]) for a, _ in _blocked_slits(trial.roles, trial.ft, list(trial.tabless))}
+        if len(trial.tabless) > len(tabbed.tabless):
+            lost = np.isin(trial.roles.side_seam, np.asarray(trial.tabless, dtype=np.int64))
+            bad |= set(trial.ft[trial.roles.side_face[lost]].tolist())
+        newly = {s for s in seeds if int(trial.ft[s]) in bad}
+        if not newly and len(trial.tabless) <= len(tabbed.tabless):
+            return replace(trial, n_split=tabbed.n_split, n_merged=len(seeds))
+        exclude |= newly or set(seeds)
+    return tabbed
+
+
+def _too_small_notes(outlines) -> list[str]:
     tiny = _too_small_to_cut(outlines)
-    if tiny:
-        notes.append(f"{len(tiny)} templates have no part {MIN_CUT_WIDTH:g} mm wide, too small for a blade to "
-                     f"cut cleanly or a hand to glue (templates {', '.join(str(i + 1) for i in tiny[:10])}"
-                     f"{' ...' if len(tiny) > 10 else ''}); a larger model.height makes them bigger, a larger "
-                     "model.sliver_width merges their faces away")
+    if not tiny:
+        return []
+    return [f"{len(tiny)} templates have no part {MIN_CUT_WIDTH:g} mm wide, too small for a blade to "
+            f"cut cleanly or a hand to glue (templates {', '.join(str(i + 1) for i in tiny[:10])}"
+            f"{' ...' if len(tiny) > 10 else ''}); a larger model.height makes them bigger, a larger "
+            "model.sliver_width merges their faces away"]
 
-    placements = pack([o.footprint for o in outlines], pw, ph, gap=profile.layout.gap,
+
+def _tabless_notes(mm: Mesh, profile: Profile, tabbed: TabbedTemplates) -> list[str]:
+    tabless, roles = list(tabbed.tabless), tabbed.roles
+    if not tabless:
+        return []
+    short = int(np.count_nonzero(mm.edge_length[roles.seam_edge[np.asarray(tabless) - 1]] < profile.tabs.min_length))
+    return [f"{len(tabless)} of {len(roles.seam_edge)} seams have no tab ({short} shorter than "
+            f"tabs.min_length {profile.tabs.min_length:g} mm, the rest with no room on either side): "
+            f"{', '.join(map(str, tabless[:12]))}{' ...' if len(tabless) > 12 else ''}"]
+
+
+def _placements(outlines, profile: Profile) -> list:
+    """Where each template goes: sheet, rotation, offset (paper mm); sheets numbered in build order."""
+    x0, y0, x1, y1 = profile.printable
+    placements = pack([o.footprint for o in outlines], x1 - x0, y1 - y0, gap=profile.layout.gap,
                       rotate=profile.layout.rotate, one_per_sheet=profile.layout.one_per_sheet,
                       origin=(x0, y0))
-    n_sheets = max(p.sheet for p in placements) + 1 if placements else 0
-    # number the sheets in build order (the packer fills them largest template first): the
-    # sheet holding template 1 comes first, then the one with the lowest template left, ...
-    first = {}
+    # the packer fills sheets largest template first: the sheet holding template 1 comes first,
+    # then the one with the lowest template left, ...
+    first: dict[int, int] = {}
     for i, p in enumerate(placements):
         first.setdefault(p.sheet, i)
     renum = {old: new for new, old in enumerate(sorted(first, key=first.get))}
-    placements = [replace(p, sheet=renum[p.sheet]) for p in placements]
+    return [replace(p, sheet=renum[p.sheet]) for p in placements]
 
-    # placed geometry
-    placed_pts = np.empty_like(fp)
+
+def _placed_net(net: Net, mm: Mesh, local, placements, profile: Profile, tol: Tolerance
+                ) -> tuple[Net, np.ndarray]:
+    """The net as laid out on the paper, and each face's corners there: (f, 3, 2) float64 mm."""
+    W, H = profile.paper.width, profile.paper.height
+    placed_pts = np.full((mm.n_faces, 3, 2), np.nan)
     placed_templates = []
-    for i, (tpl, pl) in enumerate(zip(local, placements)):
+    for tpl, pl in zip(local, placements):
         pts = _transform(tpl.points, pl.rotation, pl.offset)
         placed_pts[tpl.faces] = pts
         placed_templates.append(Template(tpl.faces, pts, tpl.parent, pl.sheet, float(tpl.rotation + pl.rotation)))
-    placed_net = Net(net.mesh_name, net.n_faces, Sheet(W, H), tuple(placed_templates),
-                     compute_metrics(mm, Sheet(W, H), placed_templates, tol),
-                     dict(net.settings), net.recovered_seeds)
+    placed = Net(net.mesh_name, net.n_faces, Sheet(W, H), tuple(placed_templates),
+                 compute_metrics(mm, Sheet(W, H), placed_templates, tol), dict(net.settings), net.recovered_seeds)
+    return placed, placed_pts
 
-    # build order: which earlier templates (and seams) each template is glued onto
+
+def _attachments(roles: EdgeRoles, ft: np.ndarray, n_t: int) -> list[dict[int, set[int]]]:
+    """For each template, the earlier templates it is glued onto and by which seams."""
     side_t = ft[roles.side_face]
     attaches: list[dict[int, set[int]]] = [{} for _ in range(n_t)]
     order = np.argsort(roles.side_seam, kind="stable")
@@ -301,50 +405,68 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
             for b in ts:
                 if b < a:
                     attaches[a].setdefault(b, set()).add(s + 1)
+    return attaches
 
-    # folds
-    fold_deg = np.degrees(mm.fold_angle[roles.fold_face, roles.fold_side])
-    flat = np.abs(fold_deg) < profile.folds.flat_angle
-    fold_role = np.where(flat, drawing.FLAT, np.where(fold_deg > 0, drawing.MOUNTAIN, drawing.VALLEY))
-    fold_seg = np.stack([placed_pts[roles.fold_face, roles.fold_side],
-                         placed_pts[roles.fold_face, (roles.fold_side + 1) % 3]], axis=1)
-    fold_sheet = np.array([placements[t].sheet for t in ft[roles.fold_face]], dtype=np.int64) \
-        if len(roles.fold_face) else np.zeros(0, np.int64)
 
-    tab_placed = []
-    for t in tabs:
-        pl = placements[t.template]
-        tab_placed.append(Tab(t.seam, t.edge, t.face, _transform(t.polygon, pl.rotation, pl.offset)))
+@dataclass(frozen=True, eq=False)
+class _Folds:
+    """The printed folds. seg : (k, 2, 2) float64 paper mm; role, deg, sheet, edge : (k,)"""
+
+    seg: np.ndarray
+    role: np.ndarray
+    deg: np.ndarray
+    sheet: np.ndarray
+    edge: np.ndarray
+
+
+def _folds(mm: Mesh, profile: Profile, roles: EdgeRoles, ft: np.ndarray, placed_pts: np.ndarray,
+           placements) -> _Folds:
+    """Mountain, valley or flat, by the mesh's dihedral angle, for every fold of the net."""
+    deg = np.degrees(mm.fold_angle[roles.fold_face, roles.fold_side])
+    flat = np.abs(deg) < profile.folds.flat_angle
+    role = np.where(flat, drawing.FLAT, np.where(deg > 0, drawing.MOUNTAIN, drawing.VALLEY))
+    seg = np.stack([placed_pts[roles.fold_face, roles.fold_side],
+                    placed_pts[roles.fold_face, (roles.fold_side + 1) % 3]], axis=1)
+    sheet_of = np.array([p.sheet for p in placements], dtype=np.int64)
+    sheet = sheet_of[ft[roles.fold_face]] if len(roles.fold_face) else np.zeros(0, np.int64)
+    return _Folds(seg, role, deg, sheet, np.asarray(roles.fold_edge))
+
+
+def _sheets(mm: Mesh, profile: Profile, tabbed: TabbedTemplates, outlines, placements, placed_pts: np.ndarray,
+            dropped: dict[str, list]) -> list[FabSheet]:
+    """Every sheet: cuts, folds, tabs and tab hinges, labels, marks."""
+    local, tabs, roles = tabbed.templates, tabbed.tabs, tabbed.roles
+    attaches = _attachments(roles, tabbed.ft, len(local))
+    folds = _folds(mm, profile, roles, tabbed.ft, placed_pts, placements)
+    tab_placed = [Tab(t.seam, t.edge, t.face, _transform(t.polygon, placements[t.template].rotation,
+                                                         placements[t.template].offset)) for t in tabs]
     tab_on_side = {(t.face, t.side): k for k, t in enumerate(tabs)}
-
-    sheets = []
+    W, H = profile.paper.width, profile.paper.height
     device = profile.load_device()
-    dropped = {"vertex": [], "edge": [], "template": []}
+    n_sheets = max(p.sheet for p in placements) + 1 if placements else 0
+    sheets = []
     for si in range(n_sheets):
         members = [i for i, p in enumerate(placements) if p.sheet == si]
         strokes: list[Stroke] = []
         fills: list[Fill] = []
         fab_templates = []
-        sheet_tabs = []
         for i in members:
-            pl = placements[i]
-            o = outlines[i]
-            outer = _transform(o.outer, pl.rotation, pl.offset)
+            pl, o = placements[i], outlines[i]
             for path, closed in o.cuts:
                 strokes.append(Stroke(_transform(path, pl.rotation, pl.offset), closed, drawing.CUT))
             att = tuple((b, tuple(sorted(seams))) for b, seams in sorted(attaches[i].items()))
-            fab_templates.append(FabTemplate(i, local[i].faces.copy(), placed_pts[local[i].faces], outer, att))
-        for k in np.nonzero(fold_sheet == si)[0]:
-            strokes.append(Stroke(fold_seg[k], False, str(fold_role[k]), edge=int(roles.fold_edge[k]),
-                                  angle=float(fold_deg[k])))
-        for k, t in enumerate(tabs):
-            if placements[t.template].sheet == si:
-                sheet_tabs.append(tab_placed[k])
-                fills.append(Fill(tab_placed[k].polygon, drawing.TAB))
-                # the tab folds under its partner face by the seam's dihedral angle
-                angle = float(np.degrees(mm.fold_angle[t.face, t.side]))
-                strokes.append(Stroke(tab_placed[k].polygon[:2].copy(), False, drawing.TAB_HINGE,
-                                      edge=t.edge, angle=angle))
+            fab_templates.append(FabTemplate(i, local[i].faces.copy(), placed_pts[local[i].faces],
+                                             _transform(o.outer, pl.rotation, pl.offset), att))
+        for k in np.nonzero(folds.sheet == si)[0]:
+            strokes.append(Stroke(folds.seg[k], False, str(folds.role[k]), edge=int(folds.edge[k]),
+                                  angle=float(folds.deg[k])))
+        on_sheet = [k for k, t in enumerate(tabs) if placements[t.template].sheet == si]
+        for k in on_sheet:
+            t = tabs[k]
+            fills.append(Fill(tab_placed[k].polygon, drawing.TAB))
+            # the tab folds under its partner face by the seam's dihedral angle
+            strokes.append(Stroke(tab_placed[k].polygon[:2].copy(), False, drawing.TAB_HINGE, edge=t.edge,
+                                  angle=float(np.degrees(mm.fold_angle[t.face, t.side]))))
         labels = _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_placed, tab_on_side,
                                dropped)
         reg = origin = None
@@ -355,33 +477,10 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
         elif device is not None:
             # a device that reads no marks: the sheet shows where it counts from
             origin = sheet_origin(W, H, device)
-        sheets.append(FabSheet(si, W, H, (x0, y0, x1, y1), tuple(fab_templates), tuple(sheet_tabs),
-                               tuple(strokes), tuple(fills), tuple(labels), reg, origin))
-
-    kept = label_counts(profile, mm, roles, n_t, sheets, dropped)
-    notes.extend(_label_notes(profile, kept, dropped))
-    if tabless:
-        short = int(np.count_nonzero(mm.edge_length[roles.seam_edge[np.asarray(tabless) - 1]] < profile.tabs.min_length))
-        notes.append(f"{len(tabless)} of {len(roles.seam_edge)} seams have no tab ({short} shorter than "
-                     f"tabs.min_length {profile.tabs.min_length:g} mm, the rest with no room on either side): "
-                     f"{', '.join(map(str, tabless[:12]))}{' ...' if len(tabless) > 12 else ''}")
-    extra = {
-        "profile": profile.name,
-        "paper": {"size": profile.paper.size, "width": W, "height": H, "printable": [x0, y0, x1, y1]},
-        "unfold_sheet": {"width": sheet.width, "height": sheet.height},
-        "split_templates": n_split,
-        "merged_templates": n_merged,
-        "unfolded_templates": len(net.templates),
-        "dropped_labels": dropped,
-        "labels_kept": kept,
-        "placements": [{"template": i, "sheet": p.sheet, "rotation": p.rotation, "offset": list(p.offset)}
-                       for i, p in enumerate(placements)],
-    }
-    # the file's look, mapped onto the faces as printed (after scaling and sliver removal)
-    paint = paint_faces(mesh.look, mm.vertices, mm.faces, factor) if mesh.look is not None else None
-    fab = Fabrication(model_name=mesh.name, scale=factor, sheets=tuple(sheets), tabless=tuple(tabless),
-                      extra=extra, paint=paint)
-    return FabResult(fab, mm, placed_net, roles, tuple(notes), extra, slivers)
+        sheets.append(FabSheet(si, W, H, profile.printable, tuple(fab_templates),
+                               tuple(tab_placed[k] for k in on_sheet), tuple(strokes), tuple(fills),
+                               tuple(labels), reg, origin))
+    return sheets
 
 
 #: mm: a template with no part this wide is too small to cut cleanly or to glue
