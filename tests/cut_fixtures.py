@@ -13,6 +13,7 @@ from papertemplates import sim
 from papertemplates.drawing import CUT, FLAT, MOUNTAIN, VALLEY
 from papertemplates.fabricate.model import Fabrication, FabSheet, FabTemplate, Stroke, Tab
 from papertemplates.fabricate.registration import registration_marks
+from papertemplates.verify.cut import sample_polyline
 
 A4 = (210.0, 297.0)
 
@@ -135,13 +136,7 @@ def _seg_dist(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def sample(points: np.ndarray, closed: bool, step: float = 0.5) -> np.ndarray:
-    pts = np.vstack([points, points[:1]]) if closed else points
-    out = [pts[:1]]
-    for a, b in zip(pts[:-1], pts[1:]):
-        n = max(1, int(np.ceil(np.hypot(*(b - a)) / step)))
-        t = np.arange(1, n + 1)[:, None] / n
-        out.append(a + (b - a) * t)
-    return np.vstack(out)
+    return sample_polyline(points, step, closed)
 
 
 def segments(strokes) -> tuple[np.ndarray, np.ndarray]:

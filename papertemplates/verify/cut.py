@@ -165,10 +165,14 @@ def toolpath_strokes(paths: Iterable[tuple[str, np.ndarray]], same_tool: bool = 
 
 # ------------------------------------------------------------------ geometry helpers
 
-def _sample(points: np.ndarray, step: float = STEP) -> np.ndarray:
-    """Points every `step` mm along a polyline. points : (n, 2) -> (m, 2)"""
-    out = [points[:1]]
-    for a, b in zip(points[:-1], points[1:]):
+def sample_polyline(points: np.ndarray, step: float = STEP, closed: bool = False) -> np.ndarray:
+    """Points at most `step` mm apart along a polyline (back to its start when `closed`).
+
+    points : (n, 2) float64 -> (m, 2) float64, the vertices included
+    """
+    pts = np.vstack([points, points[:1]]) if closed else points
+    out = [pts[:1]]
+    for a, b in zip(pts[:-1], pts[1:]):
         n = max(1, int(np.ceil(np.hypot(*(b - a)) / step)))
         t = np.arange(1, n + 1)[:, None] / n
         out.append(a + (b - a) * t)
@@ -377,7 +381,7 @@ def _folds_cut(sheet: FabSheet, blade, kerf, tol, perforated) -> list[tuple[int,
         # a fold between two lines meeting it at an acute corner is narrower than the blade near
         # that corner, whatever the cut does: only what lies beyond both corners counts
         t0, t1 = min(t0, length / 2), min(t1, length / 2)
-        samples = _sample(pts, min(STEP / 5, length / 50))
+        samples = sample_polyline(pts, min(STEP / 5, length / 50))
         along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(samples, axis=0).T))])
         inside = (along > t0) & (along < along[-1] - t1)
         if s.role not in perforated and not inside.any():
@@ -465,7 +469,7 @@ def _stray_scores(sheet: FabSheet, scores, scored, tol) -> float:
 def _off(strokes, allowed, tol) -> float:
     off = 0.0
     for s in strokes:
-        pts = _sample(np.asarray(s.points, dtype=np.float64))
+        pts = sample_polyline(np.asarray(s.points, dtype=np.float64))
         d = allowed.distance(pts, 2 * tol)
         steps = np.hypot(*np.diff(pts, axis=0).T)
         bad = (d[1:] > tol) & (d[:-1] > tol)
