@@ -193,3 +193,25 @@ def test_hand_made_cut_with_no_strokes_drops_nothing(sphere_sheet):
     report = virtual_cut(sheet, [], None)
     assert report.pieces_out == 0 and not report.ok
 
+
+
+def test_a_needle_sharp_tab_corner_on_a_thin_face_is_measured():
+    """Two thin faces and a tab meeting at a needle-sharp corner (from a dinosaur sheet): the
+    template's shape must stay valid for the oracle (a mitred offset once crossed itself there and
+    the virtual cut raised a GEOS TopologyException instead of answering)."""
+    from papertemplates.fabricate.model import FabSheet, FabTemplate, Tab
+    from papertemplates.verify.cut import _template_shapes
+
+    tri = np.array([[[29.26541508021485, 101.64733971961118], [27.1189525710992, 104.32337099017819],
+                     [30.652022859925182, 101.65907648564685]],
+                    [[24.445167030934442, 101.25433162949977], [29.26541508021485, 101.64733971961118],
+                     [26.077978658535585, 97.03609574454558]]])
+    tab = np.array([[27.1189525710992, 104.32337099017819], [30.652022859925182, 101.65907648564685],
+                    [30.30451254620732, 104.13802240298979], [29.59789848844214, 104.67088130389605]])
+    template = FabTemplate(0, np.array([0, 1]), tri, np.vstack([tri[1], tri[0][1:]]), ())
+    sheet = FabSheet(0, 210.0, 297.0, (10.0, 10.0, 200.0, 287.0), (template,), (Tab(1, 0, 0, tab),), (), (), ())
+    shapes, _, _ = _template_shapes(sheet)
+    assert shapes[0].is_valid
+    # the shape is the faces and the tab, nothing lost to the repair
+    from shapely.geometry import Polygon
+    assert abs(shapes[0].area - sum(Polygon(p).area for p in [*tri, tab])) < 1e-4

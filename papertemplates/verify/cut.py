@@ -197,8 +197,18 @@ def _template_shapes(sheet: FabSheet) -> tuple[list[Polygon], list[list[np.ndarr
         parts = list(shapely.polygons(tri)) + [Polygon(p) for p in tabs[i]]
         # faces that share a side on paper may leave a rounding hairline between them: close it
         u = shapely.union_all(shapely.buffer(np.asarray(parts, dtype=object), 1e-6, join_style="mitre"))
-        shapes.append(u.buffer(-1e-6, join_style="mitre"))
+        shapes.append(_valid(u.buffer(-1e-6, join_style="mitre")))
     return shapes, faces, tabs
+
+
+def _valid(shape):
+    """`shape` as a valid polygonal geometry: mitred offsets of a needle-sharp corner (a tab's
+    corner on a thin face's corner) can cross themselves by a rounding step."""
+    if shape.is_valid:
+        return shape
+    fixed = shapely.make_valid(shape)
+    parts = [g for g in getattr(fixed, "geoms", [fixed]) if g.geom_type in ("Polygon", "MultiPolygon")]
+    return shapely.union_all(parts) if parts else Polygon()
 
 
 def _representative(poly: np.ndarray) -> shapely.Point:
