@@ -162,6 +162,89 @@ def largest_working(obj: Path, out_dir: Path, tools: Path) -> tuple[EpmRun, list
     return failed[-1], failed[:-1]
 
 
+def repeated(obj: Path, out_dir: Path, tools: Path, repeats: int,
+             cage: tuple[int, int] | None = None) -> tuple[list[EpmRun], list[EpmRun]]:
+    """`repeats` exports at `cage` (None: the largest working one, searched on the first run).
+
+    Repeats because EPM is not deterministic: the same file and cage gave 35 or 36 bunny pieces
+    on consecutive runs (its islands grow in set and dict orders that change between runs).
+    Returns (runs, failed cages of the search).
+    """
+    first, failed = largest_working(obj, out_dir, tools) if cage is None else (export(obj, out_dir, cage, tools), [])
+    runs = [first] + [export(obj, out_dir, first.cage, tools) for _ in range(repeats - 1)]
+    return runs, failed
+
+
+def span(values: list[float], fmt: str = "d") -> str:
+    lo, hi = min(values), max(values)
+    return f"{lo:{fmt}}" if lo == hi else f"{lo:{fmt}}–{hi:{fmt}}"
+
+
+def cage_text(cage: tuple[int, int], failed: list[EpmRun]) -> str:
+    note = f"{cage[0]} x {cage[1]}"
+    if failed:
+        why = {"island too big" if "too big" in f.error else f.error[:60] for f in failed}
+        note += " (" + ", ".join(f"{f.cage[0]} x {f.cage[1]}" for f in failed) + " failed: " + "; ".join(sorted(why)) + ")"
+    return note
+
+
+def epm_cells(runs: list[EpmRun], note: str) -> str:
+    """Table cells: cage | pieces | pages | tabs | overlapping pairs (worst) | wall s (median), over the runs."""
+    ok = [r for r in runs if r.ok]
+    walls = sorted(r.wall_s for r in runs)
+    wall = f"{walls[len(walls) // 2]:.1f}"
+    if not ok:
+        return f"failed: {runs[0].error} | | | | | {wall}"
+    if any(r.titles != r.pieces for r in ok):
+        note += f" [island titles {span([r.titles for r in ok])}]"
+    if len(ok) < len(runs):
+        note += f" [{len(runs) - len(ok)} of {len(runs)} runs failed]"
+    return (f"{note} | {span([r.pieces for r in ok])} | {span([r.pages for r in ok])} | "
+            f"{span([r.tabs for r in ok])} | {span([r.overlaps for r in ok])} "
+            f"({span([r.worst_mm2 for r in ok], '.1f')} mm²) | {wall}")
+
+
+HEADER = ("| mesh | faces | cage mm | pieces | pages | tabs | overlapping tab pairs (worst mm²) | wall s |\n"
+          "|---|---|---|---|---|---|---|---|")
+
+
+def print_heights(heights: list[float], out: Path, tools: Path, repeats: int) -> None:
+    for h in heights:
+        print(f"\nEPM at {h:g} mm tall (y extent), A4, 10 mm margin, tabs and edge numbers on, {repeats} runs each")
+        print(HEADER)
+        cages = [None] + ([REFERENCE_CAGE] if h == 200 else [])
+        for name in MESHES:
+            src = DATA / name
+            obj = out / f"h{h:g}" / f"{src.stem}.obj"
+            obj.parent.mkdir(parents=True, exist_ok=True)
+            faces = scale_obj(src, obj, h)
+            for cage in cages:
+                runs, failed = repeated(obj, out / f"h{h:g}" / src.stem, tools, repeats, cage)
+                note = cage_text(runs[0].cage, failed) + ("" if cage is None else " (reference cage)")
+                print(f"| {src.stem} | {faces} | {epm_cells(runs, note)} |", flush=True)
+
+
+def print_simplified(out: Path, tools: Path, repeats: int) -> None:
+    print("\nSimplified meshes (issue 10): ours = `papertemplates fab MESH --faces F --set model.height=200mm`; "
+          f"EPM ({repeats} runs) on the NAME-simplified.obj it wrote, 200 mm tall")
+    print("| mesh | --faces | faces | ours: pieces | ours: pages | ours: fab wall s | EPM cage mm | EPM: pieces "
+          "| EPM: pages | EPM: tabs | EPM: overlapping tab pairs (worst mm²) | EPM wall s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, faces in SIMPLIFIED:
+        src = DATA / name
+        tag = f"{src.stem}-{faces}"
+        us = ours(src, faces, "200mm", out / "ours" / tag)
+        if not us.ok or us.simplified is None:
+            print(f"| {src.stem} | {faces} | our fab failed: {us.error} | | | {us.wall_s:.1f} | | | | | | |")
+            continue
+        obj = out / "simplified" / f"{tag}.obj"
+        obj.parent.mkdir(parents=True, exist_ok=True)
+        scale_obj(us.simplified, obj, 200)
+        runs, failed = repeated(obj, out / "simplified" / tag, tools, repeats)
+        print(f"| {src.stem} | {faces} | {us.original_faces} -> {us.faces} | {us.pieces} | {us.pages} | "
+              f"{us.wall_s:.1f} | {epm_cells(runs, cage_text(runs[0].cage, failed))} |", flush=True)
+
+
 def ours(mesh: Path, faces: str, height: str, out_dir: Path) -> OurRun:
     """`papertemplates fab MESH --faces F --set model.height=H -o OUT` as a user runs it."""
     shutil.rmtree(out_dir, ignore_errors=True)
@@ -179,70 +262,6 @@ def ours(mesh: Path, faces: str, height: str, out_dir: Path) -> OurRun:
                   len(data["templates"]), len(data["sheets"]))
 
 
-def cage_text(run: EpmRun, failed: list[EpmRun]) -> str:
-    note = f"{run.cage[0]} x {run.cage[1]}"
-    if failed:
-        why = {"island too big" if "too big" in f.error else f.error[:60] for f in failed}
-        note += " (" + ", ".join(f"{f.cage[0]} x {f.cage[1]}" for f in failed) + " failed: " + "; ".join(sorted(why)) + ")"
-    return note
-
-
-def row(name: str, faces: int, run: EpmRun, note: str) -> str:
-    if not run.ok:
-        return f"| {name} | {faces} | failed: {run.error} | | | | | {run.wall_s:.1f} |"
-    return (f"| {name} | {faces} | {note} | {run.pieces} | {run.pages} | {run.tabs} | "
-            f"{run.overlaps} ({run.worst_mm2:g} mm²) | {run.wall_s:.1f} |")
-
-
-HEADER = ("| mesh | faces | cage mm | pieces | pages | tabs | overlapping tab pairs (worst) | wall s |\n"
-          "|---|---|---|---|---|---|---|---|")
-
-
-def print_heights(heights: list[float], out: Path, tools: Path) -> None:
-    for h in heights:
-        print(f"\nEPM at {h:g} mm tall (y extent), A4, 10 mm margin, tabs and edge numbers on")
-        print(HEADER)
-        runs = [(h, None)] + ([(h, REFERENCE_CAGE)] if h == 200 else [])
-        for name in MESHES:
-            src = DATA / name
-            obj = out / f"h{h:g}" / f"{src.stem}.obj"
-            obj.parent.mkdir(parents=True, exist_ok=True)
-            faces = scale_obj(src, obj, h)
-            for _, cage in runs:
-                if cage is None:
-                    run, failed = largest_working(obj, out / f"h{h:g}" / src.stem, tools)
-                    note = cage_text(run, failed)
-                else:
-                    run = export(obj, out / f"h{h:g}-ref" / src.stem, cage, tools)
-                    note = f"{cage[0]} x {cage[1]} (reference cage)"
-                check = "" if not run.ok or run.titles == run.pieces else f" [titles {run.titles}]"
-                print(row(src.stem, faces, run, note + check), flush=True)
-
-
-def print_simplified(out: Path, tools: Path) -> None:
-    print("\nSimplified meshes (issue 10): ours = `papertemplates fab MESH --faces F --set model.height=200mm`; "
-          "EPM on the NAME-simplified.obj it wrote, 200 mm tall")
-    print("| mesh | --faces | faces | ours: pieces | ours: pages | ours: fab wall s | EPM cage mm | EPM: pieces "
-          "| EPM: pages | EPM: tabs | EPM: overlapping tab pairs (worst) | EPM wall s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for name, faces in SIMPLIFIED:
-        src = DATA / name
-        tag = f"{src.stem}-{faces}"
-        us = ours(src, faces, "200mm", out / "ours" / tag)
-        if not us.ok or us.simplified is None:
-            print(f"| {src.stem} | {faces} | our fab failed: {us.error} | | | {us.wall_s:.1f} | | | | | | |")
-            continue
-        obj = out / "simplified" / f"{tag}.obj"
-        obj.parent.mkdir(parents=True, exist_ok=True)
-        scale_obj(us.simplified, obj, 200)
-        run, failed = largest_working(obj, out / "simplified" / tag, tools)
-        epm = (f"{cage_text(run, failed)} | {run.pieces} | {run.pages} | {run.tabs} | "
-               f"{run.overlaps} ({run.worst_mm2:g} mm²) | {run.wall_s:.1f}" if run.ok
-               else f"failed: {run.error} | | | | | {run.wall_s:.1f}")
-        print(f"| {src.stem} | {faces} | {us.original_faces} -> {us.faces} | {us.pieces} | {us.pages} | "
-              f"{us.wall_s:.1f} | {epm} |", flush=True)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--heights", type=float, nargs="*", default=[150.0, 200.0])
@@ -250,6 +269,7 @@ def main() -> None:
     ap.add_argument("--tools", type=Path,
                     default=Path(os.environ.get("PAPERTEMPLATES_EPM_TOOLS", "/work/shared/tools")))
     ap.add_argument("--no-simplified", action="store_true", help="skip the issue-10 runs")
+    ap.add_argument("--repeats", type=int, default=3, help="EPM exports per mesh and cage (it is not deterministic)")
     args = ap.parse_args()
     if shutil.which("blender") is None:
         print("skipped: blender is not on PATH (Debian: apt-get install blender; 3.4.1 bundles EPM 1.2)")
@@ -262,9 +282,9 @@ def main() -> None:
     print(f"{version[0] if version else 'blender'}; empty Blender run {blender_startup_s():.1f} s wall; "
           f"work folder {args.out}")
     args.out.mkdir(parents=True, exist_ok=True)
-    print_heights(args.heights, args.out, args.tools)
+    print_heights(args.heights, args.out, args.tools, args.repeats)
     if not args.no_simplified:
-        print_simplified(args.out, args.tools)
+        print_simplified(args.out, args.tools, args.repeats)
 
 
 if __name__ == "__main__":
