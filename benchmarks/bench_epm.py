@@ -26,7 +26,8 @@ At 200 mm the reference cage (170 x 250 mm) is also run, to check the reference 
 Issue 10 (``--no-simplified`` skips it): ``papertemplates fab MESH --faces F --set
 model.height=200mm`` (default profile a4-print, default optimizer) on the 69k bunny (auto and
 600) and the dinosaur (auto) writes ``NAME-simplified.obj``; our pieces and pages come from
-its JSON, then EPM exports the same simplified mesh at 200 mm as above. Our profile's margins
+its JSON (with its tabs, tab-less seams and tabs overlapping a face or another tab, counted
+by ``bench_pieces.tab_overlaps``), then EPM exports the same simplified mesh at 200 mm as above. Our profile's margins
 are 15 mm top and bottom, 10 mm left and right; EPM's 10 mm all round (slightly more room).
 """
 
@@ -46,6 +47,12 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+# our tabs meeting a face or another tab on their sheet, counted as bench_pieces.py does
+from bench_pieces import tab_overlaps
+
 DATA = ROOT / "tests" / "data"
 MESHES = ["sphere56.obj", "bunny-mc1908.obj", "dino-mc5492.obj"]
 #: (our mesh, --faces) whose simplified mesh EPM is given (issue 10)
@@ -83,6 +90,10 @@ class OurRun:
     faces: int = 0
     pieces: int = 0
     pages: int = 0
+    tabs: int = 0
+    tabless: int = 0
+    overlaps: int = 0
+    shape_max_percent: float = 0.0
     error: str = ""
 
 
@@ -153,7 +164,7 @@ def export(obj: Path, out_dir: Path, cage: tuple[int, int], tools: Path) -> EpmR
 
 def largest_working(obj: Path, out_dir: Path, tools: Path) -> tuple[EpmRun, list[EpmRun]]:
     """The export at the first cage of CAGES that works, and the failed ones before it."""
-    failed = []
+    failed: list[EpmRun] = []
     for cage in CAGES:
         run = export(obj, out_dir, cage, tools)
         if run.ok:
@@ -227,22 +238,24 @@ def print_heights(heights: list[float], out: Path, tools: Path, repeats: int) ->
 def print_simplified(out: Path, tools: Path, repeats: int) -> None:
     print("\nSimplified meshes (issue 10): ours = `papertemplates fab MESH --faces F --set model.height=200mm`; "
           f"EPM ({repeats} runs) on the NAME-simplified.obj it wrote, 200 mm tall")
-    print("| mesh | --faces | faces | ours: pieces | ours: pages | ours: fab wall s | EPM cage mm | EPM: pieces "
+    print("| mesh | --faces | faces (shape error max) | ours: pieces | ours: pages | ours: tabs (tab-less seams) "
+          "| ours: tab overlaps | ours: fab wall s | EPM cage mm | EPM: pieces "
           "| EPM: pages | EPM: tabs | EPM: overlapping tab pairs (worst mm²) | EPM wall s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, faces in SIMPLIFIED:
         src = DATA / name
         tag = f"{src.stem}-{faces}"
         us = ours(src, faces, "200mm", out / "ours" / tag)
         if not us.ok or us.simplified is None:
-            print(f"| {src.stem} | {faces} | our fab failed: {us.error} | | | {us.wall_s:.1f} | | | | | | |")
+            print(f"| {src.stem} | {faces} | our fab failed: {us.error} | | | | | {us.wall_s:.1f} | | | | | | |")
             continue
         obj = out / "simplified" / f"{tag}.obj"
         obj.parent.mkdir(parents=True, exist_ok=True)
         scale_obj(us.simplified, obj, 200)
         runs, failed = repeated(obj, out / "simplified" / tag, tools, repeats)
-        print(f"| {src.stem} | {faces} | {us.original_faces} -> {us.faces} | {us.pieces} | {us.pages} | "
-              f"{us.wall_s:.1f} | {epm_cells(runs, cage_text(runs[0].cage, failed))} |", flush=True)
+        print(f"| {src.stem} | {faces} | {us.original_faces} -> {us.faces} ({us.shape_max_percent:.1f} %) | "
+              f"{us.pieces} | {us.pages} | {us.tabs} ({us.tabless}) | {us.overlaps} | {us.wall_s:.1f} | "
+              f"{epm_cells(runs, cage_text(runs[0].cage, failed))} |", flush=True)
 
 
 def ours(mesh: Path, faces: str, height: str, out_dir: Path) -> OurRun:
@@ -259,7 +272,8 @@ def ours(mesh: Path, faces: str, height: str, out_dir: Path) -> OurRun:
     data = json.loads(net.read_text())
     s = data["simplified"]
     return OurRun(True, wall, out_dir / s["file"], s["original_faces"], s["faces"],
-                  len(data["templates"]), len(data["sheets"]))
+                  len(data["templates"]), len(data["sheets"]), len(data["tabs"]), len(data["tabless"]),
+                  tab_overlaps(data), s["shape_error"]["max_percent"])
 
 
 def main() -> None:
