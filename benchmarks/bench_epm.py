@@ -1,9 +1,9 @@
 """Blender's Export Paper Model (EPM) re-measured through its own SVG export (issues 9 and 10).
 
-    python benchmarks/bench_epm.py [--heights 150 200] [--out DIR] [--no-simplified] [--tools DIR]
+    python benchmarks/bench_epm.py [--heights 150 200] [--repeats 3] [--out DIR] [--no-simplified] [--tools DIR]
 
 Prints numbers, asserts nothing. Needs Blender (Debian's 3.4.1 bundles EPM 1.2 as the addon
-``io_export_paper_model``) and the three shared scripts in ``--tools`` (default
+``io_export_paper_model``) and two shared scripts in ``--tools`` (default
 ``/work/shared/tools`` or ``$PAPERTEMPLATES_EPM_TOOLS``): ``epm_export.py`` (the export, A4,
 10 mm margin, tabs and edge numbers on, islands limited to a cage), ``epm_tab_overlaps.py``
 (overlapping tab pairs in its SVG pages). Without Blender or the scripts it says so and exits 0.
@@ -27,8 +27,9 @@ Issue 10 (``--no-simplified`` skips it): ``papertemplates fab MESH --faces F --s
 model.height=200mm`` (default profile a4-print, default optimizer) on the 69k bunny (auto and
 600) and the dinosaur (auto) writes ``NAME-simplified.obj``; our pieces and pages come from
 its JSON (with its tabs, tab-less seams and tabs overlapping a face or another tab, counted
-by ``bench_pieces.tab_overlaps``), then EPM exports the same simplified mesh at 200 mm as above. Our profile's margins
-are 15 mm top and bottom, 10 mm left and right; EPM's 10 mm all round (slightly more room).
+by ``bench_pieces.tab_overlaps``), then EPM exports the same simplified mesh at 200 mm as
+above. Our profile's margins are 15 mm top and bottom, 10 mm left and right; EPM's are 10 mm
+all round (slightly more room).
 """
 
 from __future__ import annotations
@@ -178,11 +179,12 @@ def repeated(obj: Path, out_dir: Path, tools: Path, repeats: int,
     """`repeats` exports at `cage` (None: the largest working one, searched on the first run).
 
     Repeats because EPM is not deterministic: the same file and cage gave 35 or 36 bunny pieces
-    on consecutive runs (its islands grow in set and dict orders that change between runs).
+    on consecutive runs (presumably its islands grow in set orders that change between runs).
     Returns (runs, failed cages of the search).
     """
     first, failed = largest_working(obj, out_dir, tools) if cage is None else (export(obj, out_dir, cage, tools), [])
-    runs = [first] + [export(obj, out_dir, first.cage, tools) for _ in range(repeats - 1)]
+    more = repeats - 1 if first.ok else 0          # no cage worked: nothing to repeat
+    runs = [first] + [export(obj, out_dir, first.cage, tools) for _ in range(more)]
     return runs, failed
 
 
