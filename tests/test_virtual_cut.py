@@ -215,3 +215,37 @@ def test_a_needle_sharp_tab_corner_on_a_thin_face_is_measured():
     # the shape is the faces and the tab, nothing lost to the repair
     from shapely.geometry import Polygon
     assert abs(shapes[0].area - sum(Polygon(p).area for p in [*tri, tab])) < 1e-4
+
+
+def _corner_slash(tab: np.ndarray, d: float, out: float) -> np.ndarray:
+    """A cut across a tab's far corner, `d` mm from it along both sides, `out` mm past them."""
+    p = tab[2]
+    u = (tab[1] - p) / np.hypot(*(tab[1] - p))
+    v = (tab[3] - p) / np.hypot(*(tab[3] - p))
+    a, b = p + d * u, p + d * v
+    w = (b - a) / np.hypot(*(b - a))
+    return np.array([a - out * w, b + out * w])
+
+
+def test_a_speck_below_one_device_step_is_dust_but_a_corner_cut_off_is_a_piece(cameo_job):
+    """Two cut lines meeting at a sharp corner can cross once rounded to a coarse device step and
+    nick a speck of paper off: that is dust, not a second piece; a real corner cut off is caught."""
+    sheet, _, device, folds, strokes = cameo_job
+    tab = np.asarray(sheet.tabs[0].polygon)
+    speck = virtual_cut(sheet, strokes + [BladeStroke("cut", _corner_slash(tab, 0.3, 0.1))], device, folds)
+    assert speck.ok, speck.problems
+    assert speck.dust == 1
+    corner = virtual_cut(sheet, strokes + [BladeStroke("cut", _corner_slash(tab, 1.5, 0.1))], device, folds)
+    assert not corner.ok
+    assert any("pieces fall out instead of 1" in p for p in corner.problems)
+
+
+def test_the_tip_of_a_narrow_slit_is_not_cut_twice_but_a_retraced_line_is():
+    """In and out of a slit 0.6 degrees wide: the two sides are one line near the tip at the
+    device's step, which is no second pass; a path that turns straight back along itself is."""
+    from papertemplates.verify.cut import _cut_twice
+
+    slit = np.array([[10.0, 0.0], [0.0, 0.0], [10.0, 0.1]])
+    assert _cut_twice([BladeStroke("cut", slit)], 0.0, 0.05) < 0.05
+    retrace = np.array([[10.0, 0.0], [0.0, 0.0], [10.0, 0.0]])
+    assert _cut_twice([BladeStroke("cut", retrace)], 0.0, 0.05) > 9.9

@@ -5,14 +5,16 @@ fabrication's own outlines: the expected pieces are rebuilt from the sheet's
 faces and tabs, the blade strokes come from the cut file as the device would
 execute it (parsed back and mapped to sheet millimetres), and the paper left
 after the blade has passed (every cut stroke widened by the kerf) is split into
-its connected parts.
+its connected parts. Specks with no part one device step wide (nicked off where two
+cut lines meet at a sharp corner) are dust, not pieces.
 
 A sheet passes when
 - exactly one piece falls out per template, and it is that template's faces plus
   its tabs (area within ``area_tol`` of the faces-and-tabs shape less the kerf);
 - every face and every tab is on its template's piece (no tab loose, no face cut off);
 - no fold and no tab hinge is cut along (a perforated fold keeps its bridges);
-- no length is cut twice beyond each closed path's overcut;
+- no length is cut twice beyond each closed path's overcut (the tip of a narrow slit, where
+  the two sides are one line at the device's step, is no second pass);
 - every score stroke lies on a fold the device scores;
 - no cut stroke strays off the faces' and tabs' sides.
 """
@@ -104,6 +106,7 @@ class CutReport:
     cut_twice : mm cut twice beyond the overcut allowance
     stray_cuts, stray_scores : mm of blade or score strokes off the geometry they may follow
     problems : one sentence per defect, empty when the sheet comes out as its templates
+    dust : specks narrower than one device step cut off at sharp corners (not pieces)
     """
 
     sheet: int
@@ -114,6 +117,7 @@ class CutReport:
     stray_cuts: float
     stray_scores: float
     problems: tuple[str, ...]
+    dust: int = 0
 
     @property
     def ok(self) -> bool:
@@ -284,7 +288,7 @@ def virtual_cut(sheet: FabSheet, strokes: Sequence[BladeStroke], device: Device 
     scores = [s for s in strokes if s.tool == "score" and len(s.points) >= 2]
 
     shapes, faces, tabs = _template_shapes(sheet)
-    pieces = _pieces(sheet, blade, kerf)
+    pieces, dust = _without_dust(_pieces(sheet, blade, kerf), unit)
     owners = _assign(pieces, shapes, unit)
     piece_objs = tuple(Piece(p, o) for p, o in zip(pieces, owners))
 
@@ -329,7 +333,7 @@ def virtual_cut(sheet: FabSheet, strokes: Sequence[BladeStroke], device: Device 
     if stray_score > 10 * tol:
         problems.append(f"{stray_score:.2f} mm of scoring off the folds the job scores")
     return CutReport(int(sheet.index), piece_objs, tuple(results),
-                     tuple((e, mm) for e, mm, _ in folds_cut), twice, stray_cut, stray_score, tuple(problems))
+                     tuple((e, mm) for e, mm, _ in folds_cut), twice, stray_cut, stray_score, tuple(problems), dust)
 
 
 def _pieces(sheet: FabSheet, blade: list[BladeStroke], kerf: float) -> list[Polygon]:
@@ -344,6 +348,15 @@ def _pieces(sheet: FabSheet, blade: list[BladeStroke], kerf: float) -> list[Poly
     edge = paper.exterior.buffer(kerf)
     # what still touches the paper's border stays in the machine as waste
     return [g for g in parts if not g.intersects(edge) and g.area > 0.25 * kerf * kerf]
+
+
+def _without_dust(pieces: list[Polygon], unit: float) -> tuple[list[Polygon], int]:
+    """The pieces, less paper dust: specks with no part one device step wide, where two cut
+    lines meeting at a sharp corner cross after rounding to the device's step (a 0.1 mm step
+    device nicks a few hundredths of a mm² off such a corner; the template's area check still
+    sees what it loses)."""
+    keep = [p for p in pieces if not p.buffer(-unit / 2, quad_segs=2).is_empty]
+    return keep, len(pieces) - len(keep)
 
 
 def _assign(pieces: list[Polygon], shapes: list[Polygon], unit: float) -> list[int]:
@@ -451,8 +464,34 @@ def _cut_twice(blade: list[BladeStroke], overcut: float, tol: float) -> float:
         lines.append(LineString(pts))
         if len(pts) > 2 and np.any(np.hypot(*(pts[1:] - pts[0]).T) <= tol):
             allowance += overcut + tol
+        allowance += _apex_allowance(pts, tol)
     covered = shapely.union_all(shapely.set_precision(np.asarray(lines, dtype=object), tol)).length
     return max(0.0, total - float(covered) - allowance)
+
+
+#: radians: a path that turns back sharper than this retraces its own line (a doubled stroke),
+#: not two sides of a slit
+RETRACE_ANGLE = math.radians(0.1)
+
+
+def _apex_allowance(pts: np.ndarray, tol: float) -> float:
+    """mm that the two legs of each sharp turn of a path lie within `tol` of each other: at the
+    tip of a narrow slit the blade goes in along one side and out along the other, and near the
+    tip the two sides are one line at the device's step (at an angle a the legs stay within tol
+    for tol / (2 sin(a/2)) mm). A path that turns straight back along itself gets none.
+
+    pts : (n, 2) float64 mm, the path as rounded to the device's step
+    """
+    if len(pts) < 3:
+        return 0.0
+    u, v = pts[:-2] - pts[1:-1], pts[2:] - pts[1:-1]
+    lu, lv = np.hypot(*u.T), np.hypot(*v.T)
+    ok = (lu > 0) & (lv > 0)
+    cos = np.einsum("ij,ij->i", u[ok], v[ok]) / (lu[ok] * lv[ok])
+    a = np.arccos(np.clip(cos, -1.0, 1.0))
+    sharp = (a < math.pi / 2) & (a >= RETRACE_ANGLE)
+    near = tol / (2.0 * np.sin(a[sharp] / 2.0))
+    return float(np.minimum(near, np.minimum(lu[ok][sharp], lv[ok][sharp])).sum())
 
 
 def _stray_cuts(sheet: FabSheet, blade, faces, tabs, tol, perforated) -> float:
