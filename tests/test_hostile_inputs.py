@@ -108,16 +108,16 @@ def test_huge_and_tiny_coordinates_are_refused_quickly(tmp_path, scale, words):
 
 
 PROFILE_SETS = [
-    ("unfold.n_angles=100000000", "at most 3600"),
+    ("unfold.n_angles=100000000", "too large: must be a whole number between 1 and 3600"),
     ("unfold.n_angles=1e8", "whole number"),
-    ("model.height=1e-300mm", "at least 1 mm"),
+    ("model.height=1e-300mm", "too small: must be between 1 and 10000 mm"),
     ("model.scale=1e-300", "the model would be"),
     ("paper.size=1e300x1e300mm", "between 20 mm and 10 m"),
     ("tabs.width=1e400mm", "finite"),
-    ("unfold.time_budget=nan", "expected a number"),
+    ("unfold.time_budget=nan", "expected a duration such as 5s"),
     ("unfold.time_budget=1e30", "too large"),
-    ("labels.size=0.0000001mm", "at least 0.1"),
-    ("unfold.seed=-1", "at least 0"),
+    ("labels.size=0.0000001mm", "too small: must be between 0.1 and 100 mm"),
+    ("unfold.seed=-1", "negative: must be a whole number between 0 and"),
 ]
 
 
@@ -161,9 +161,9 @@ DEVICE_EDITS = [
     ("reserve: 128", "reserve: 128\n  stall_timeout: .inf", "stall_timeout", "finite"),
     ("write_timeout: 5s", "write_timeout: 1e9s", "write_timeout", "at most"),
     ("perforation: {cut: 1.5mm, gap: 1mm}", "perforation: {cut: 0.000001mm, gap: 1mm}", "perforation.cut",
-     "at least 0.1"),
+     "too small: must be between 0.1 and 1000 mm"),
     ('init: ["IN;"]', 'init: ["IN;€"]', "init", "not ASCII"),
-    ("unit_mm: 0.025", "unit_mm: 1e-300", "unit_mm", "at least"),
+    ("unit_mm: 0.025", "unit_mm: 1e-300", "unit_mm", "too small: must be between 1e-05 and 10 mm"),
     ("area: {x: 1000mm, y: 600mm}", "area: {x: 1e300mm, y: 600mm}", "area.x", "at most"),
 ]
 

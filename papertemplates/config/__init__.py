@@ -1,4 +1,6 @@
-"""Profiles: the YAML settings of a fabrication run, validated into frozen dataclasses."""
+"""The one settings layer: profiles, device files and render styles, read by one declarative
+reader (:mod:`.schema`) into frozen dataclasses; every error is one line 'FILE: dotted.key: what
+to write'."""
 
 from .profile import (  # noqa: F401
     FoldsProfile,
@@ -7,6 +9,7 @@ from .profile import (  # noqa: F401
     ModelProfile,
     OutputsProfile,
     PaperProfile,
+    PrintProfile,
     Profile,
     RegistrationProfile,
     TabsProfile,

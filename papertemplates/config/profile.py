@@ -12,15 +12,18 @@ docs/fabrication.md.
 
 from __future__ import annotations
 
-import math
 import os
 import re
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import ConfigError
 from ..simplify import MIN_FACES
 from ..units import parse_length
+from .device import Device, load_device
+from .schema import (Bool, Choice, Custom, Int, Key, Length, ListOf, Maybe, Number, Section, Text, of,
+                     read_mapping, shown)
+from .style import FOLD_STYLE_NAMES, PRINT_SECTION, PrintProfile, RenderStyle, profile_style, read_render
 from .yaml_reader import load_yaml
 
 #: paper sizes in mm, portrait (width, height)
@@ -33,7 +36,7 @@ PAPER_SIZES = {
     "tabloid": (279.4, 431.8),
 }
 ORIENTATIONS = ("portrait", "landscape")
-FOLD_STYLES = ("dashed", "dash-dot", "dotted", "thin", "hidden")
+FOLD_STYLES = FOLD_STYLE_NAMES
 FOLD_TYPES = ("mountain", "valley", "flat", "tab-hinge")
 AXES = ("x", "y", "z")
 ANGLE_MODES = ("exact", "full", "paper")
@@ -43,8 +46,10 @@ MAX_N_ANGLES = 3600
 MIN_PAPER = 20.0
 #: no length in a profile is longer than this (mm): 10 m of paper, a model 10 m tall
 MAX_LENGTH = 10_000.0
-#: names, paths and descriptions
-MAX_TEXT = 4096
+#: a mesh simplified to more faces than this is not simplified (and no sheet holds it)
+MAX_FACES = 10_000_000
+#: mm: registration marks nearer the paper edge than this are not printed whole
+MIN_INSET = 3.0
 
 
 @dataclass(frozen=True)
@@ -174,32 +179,6 @@ class RegistrationProfile:
     clearance: float = 3.0
 
 
-TAB_FILLS = ("neutral", "face")
-
-
-@dataclass(frozen=True)
-class PrintProfile:
-    """How the model's look (texture, colours) is printed: the ``print:`` section.
-
-    texture : print the faces' texture and colours (false: lines only, to save ink)
-    dpi : resolution of the one raster image per sheet
-    tab_fill : 'neutral' (the light grey tab shading) or 'face' (the colour of the tab's face)
-    bleed : mm the print runs past every cut line, so a slightly off cut shows no white edge
-    halo : labels on a painted sheet get a thin outline in the contrasting colour
-    line_color : (r, g, b) in [0, 1] for every cut and fold line on a painted sheet, or None to
-      keep the usual colours
-    jpeg_quality : JPEG quality of the sheet images (1..95)
-    """
-
-    texture: bool = True
-    dpi: float = 300.0
-    tab_fill: str = "neutral"
-    bleed: float = 0.5
-    halo: bool = True
-    line_color: tuple[float, float, float] | None = None
-    jpeg_quality: int = 90
-
-
 @dataclass(frozen=True)
 class Profile:
     name: str = "default"
@@ -215,6 +194,9 @@ class Profile:
     registration: RegistrationProfile = field(default_factory=RegistrationProfile)
     #: the ``print:`` section: how the model's texture and colours are printed
     printing: PrintProfile = field(default_factory=PrintProfile)
+    #: the print's looks: the ``render:`` section with the ``folds:`` style names and the
+    #: ``print:`` section applied (what ``render.style.style_from_profile`` returns)
+    render: RenderStyle = field(default_factory=RenderStyle)
     #: a device name from devices/ or a path to a device file
     device: str | None = None
     port: str | None = None
@@ -266,12 +248,10 @@ class Profile:
                     best = (area, (a[0], a[1], a[2], a[3]))
         return best[1] if best is not None else (x0, y0, x1, y1)
 
-    def load_device(self):
-        """The profile's device, resolved by papertemplates.devices (None without a device)."""
+    def load_device(self) -> Device | None:
+        """The profile's device, read from its device file (None without a device)."""
         if self.device is None:
             return None
-        from ..devices import load_device
-
         return load_device(self.device)
 
 
@@ -366,251 +346,218 @@ def _set_dotted(data: dict, key: str, value, source: str) -> None:
     node[parts[-1]] = value
 
 
-class _Reader:
-    """Validates one section, naming file and key in every error."""
+# --- the schema: one table per section; defaults live in the dataclasses above ---------------
 
-    def __init__(self, source: str, section: str | None, values: dict, origin: dict[str, str]):
-        self.source, self.section, self.values, self.origin = source, section, values, origin
-
-    def where(self, key: str) -> str:
-        dotted = f"{self.section}.{key}" if self.section else key
-        return self.origin.get(dotted) or f"{self.source}: {dotted}"
-
-    def check_keys(self, allowed) -> None:
-        for key in self.values:
-            if key not in allowed:
-                import difflib
-
-                near = difflib.get_close_matches(str(key).replace("-", "_"), list(allowed), n=1, cutoff=0.7)
-                hint = f" (did you mean {near[0]!r}?)" if near else f"; known keys: {', '.join(allowed)}"
-                raise ConfigError(f"{self.where(str(key))}: unknown key{hint}")
-
-    def get(self, key, default):
-        return self.values.get(key, default)
-
-    def boolean(self, key, default: bool) -> bool:
-        v = self.get(key, default)
-        if not isinstance(v, bool):
-            raise ConfigError(f"{self.where(key)}: expected true or false, got {v!r}")
-        return v
-
-    def integer(self, key, default: int, minimum: int | None = None, maximum: int | None = None) -> int:
-        v = self.get(key, default)
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise ConfigError(f"{self.where(key)}: expected a whole number, got {_shown(v)}")
-        if minimum is not None and v < minimum:
-            raise ConfigError(f"{self.where(key)}: must be at least {minimum}, got {v}")
-        if maximum is not None and v > maximum:
-            raise ConfigError(f"{self.where(key)}: too large: must be at most {maximum}, got {_shown(v)}")
-        return v
-
-    def number(self, key, default: float, minimum: float | None = None, maximum: float | None = None,
-               strict: bool = False) -> float:
-        v = self.get(key, default)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise ConfigError(f"{self.where(key)}: expected a number, got {_shown(v)}")
-        v = float(v)
-        self._range(key, v, minimum, maximum, strict, "")
-        return v
-
-    def length(self, key, default, minimum: float | None = 0.0, strict: bool = False, optional: bool = False,
-               maximum: float | None = MAX_LENGTH):
-        v = self.get(key, default)
-        if v is None and optional:
-            return None
-        mm = parse_length(v, where=self.where(key))
-        if not math.isfinite(mm):
-            raise ConfigError(f"{self.where(key)}: expected a finite length, got {_shown(v)}")
-        self._range(key, mm, minimum, maximum, strict, " mm")
-        return mm
-
-    def choice(self, key, default, options) -> str:
-        v = self.get(key, default)
-        if not isinstance(v, str) or v.lower() not in options:
-            raise ConfigError(f"{self.where(key)}: expected one of {', '.join(options)}, got {_shown(v)}")
-        return v.lower()
-
-    def text(self, key, default):
-        v = self.get(key, default)
-        if v is None:
-            return None
-        if not isinstance(v, (str, int)) or isinstance(v, bool) or len(str(v)) > MAX_TEXT:
-            raise ConfigError(f"{self.where(key)}: expected a name or a path, got {_shown(v)}")
-        return str(v)
-
-    def _range(self, key, v, minimum, maximum, strict, unit):
-        if minimum is not None and (v < minimum or (strict and v == minimum)):
-            word = "greater than" if strict else "at least"
-            what = "negative" if minimum == 0 and v < 0 else "too small"
-            raise ConfigError(f"{self.where(key)}: {what}: must be {word} {minimum:g}{unit}, got {v:g}{unit}")
-        if maximum is not None and v > maximum:
-            raise ConfigError(f"{self.where(key)}: too large: must be at most {maximum:g}{unit}, got {v:g}{unit}")
+def _paper_size(v, key: Key) -> tuple[str, float, float]:
+    """paper.size: a name (A4, Letter, ...) or WIDTHxHEIGHT ('200x280mm', '8.5x11in') ->
+    (label, width mm, height mm)."""
+    if isinstance(v, str) and v.strip().lower() in PAPER_SIZES:
+        w, h = PAPER_SIZES[v.strip().lower()]
+        return v.strip(), w, h
+    if isinstance(v, str) and re.fullmatch(r"\s*[^xX×*]+[xX×*][^xX×*]+\s*", v):
+        a, b = re.split(r"[xX×*]", v.strip(), maxsplit=1)
+        # '8.5x11in': a unit written once applies to both numbers
+        unit = re.search(r"[a-z]+\s*$", b.strip().lower())
+        if unit and not re.search(r"[a-z]", a.lower()):
+            a = a.strip() + unit.group(0)
+        w, h = parse_length(a.strip(), where=str(key)), parse_length(b.strip(), where=str(key))
+        if not (MIN_PAPER <= w <= MAX_LENGTH and MIN_PAPER <= h <= MAX_LENGTH):
+            raise key.error(f"width and height must be between {MIN_PAPER:g} mm and {MAX_LENGTH / 1000:g} m, "
+                            f"got {shown(v)}")
+        return v.strip(), w, h
+    names = ", ".join(s.upper() if len(s) == 2 else s.title() for s in PAPER_SIZES)
+    raise key.error(f"expected {names} or WIDTHxHEIGHT such as 200x280mm, got {shown(v)}")
 
 
-def _shown(v) -> str:
-    """A value for an error message, never longer than a line."""
-    text = repr(v)
-    return text if len(text) <= 60 else text[:57] + "..."
+_MARGIN = Length(0.0, MAX_LENGTH)
+_SIDES = ("top", "right", "bottom", "left")
 
 
-def _section(data: dict, name: str, source: str, origin: dict[str, str]) -> _Reader:
-    values = data.get(name, {})
-    if values is None:
-        values = {}
-    if not isinstance(values, dict):
-        raise ConfigError(f"{origin.get(name) or source + ': ' + name}: expected a section (a mapping of keys), "
-                          f"got {values!r}")
-    return _Reader(source, name, values, origin)
+def _margins(v, key: Key) -> tuple[float, float, float, float]:
+    """paper.margins: one length, four [top, right, bottom, left], or a mapping of the sides."""
+    if isinstance(v, dict):
+        d = dict(zip(_SIDES, PaperProfile().margins))
+        d.update(read_mapping({s: _MARGIN for s in _SIDES}, v, key))
+        return (d["top"], d["right"], d["bottom"], d["left"])
+    if isinstance(v, list):
+        m = ListOf(_MARGIN, "one length, four lengths (top, right, bottom, left) or a mapping",
+                   min_len=4, max_len=4).read(v, key)
+        return (m[0], m[1], m[2], m[3])
+    one = _MARGIN.read(v, key)
+    return (one, one, one, one)
 
 
-def _keys(cls) -> tuple[str, ...]:
-    return tuple(f.name for f in fields(cls))
+def _paper(given: dict, key: Key) -> PaperProfile:
+    if "margin" in given and "margins" in given:
+        raise key.child("margin").error("set paper.margins or paper.margin, not both")
+    d = PaperProfile()
+    label, w, h = given.get("size", (d.size, d.width, d.height))
+    orientation = given.get("orientation", d.orientation)
+    if (orientation == "portrait") != (w <= h):
+        w, h = h, w
+    margins = given.get("margins", given.get("margin", d.margins))
+    return PaperProfile(size=label, orientation=orientation, width=w, height=h, margins=margins)
+
+
+def _faces(v, key: Key) -> int | str | None:
+    """model.faces: a whole number of faces (at least MIN_FACES), 'auto', or unset."""
+    if v is None:
+        return None
+    if isinstance(v, str) and v.strip().lower() == "auto":
+        return "auto"
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise key.error(f"expected a face count (a whole number, at least {MIN_FACES}) or auto, got {shown(v)}; "
+                        f"e.g. {_faces_example(key)}")
+    if not MIN_FACES <= v <= MAX_FACES:
+        raise key.error(f"must be between {MIN_FACES} and {MAX_FACES} faces, got {v}; e.g. {_faces_example(key)}")
+    return v
+
+
+def _faces_example(key: Key) -> str:
+    where = str(key)
+    if where.startswith("--faces"):
+        return "--faces 600 or --faces auto"
+    if where.startswith("--set"):
+        return "--set model.faces=600 or --set model.faces=auto"
+    return "model.faces: 600 or model.faces: auto"
+
+
+_SIZES = ("scale", "height", "size")
+
+
+def _model(given: dict, key: Key) -> ModelProfile:
+    sizes = [k for k in _SIZES if given.get(k) is not None]
+    if len(sizes) > 1:
+        raise key.child(sizes[1]).error(f"set only one of model.scale, model.height and model.size "
+                                        f"({' and '.join(sizes)} are both set)")
+    if sizes and sizes[0] != "height":
+        given = {**given, "height": None}       # a scale or a size replaces the default height
+    elif not sizes:
+        given = {k: v for k, v in given.items() if k not in _SIZES}
+    return ModelProfile(**given, faces_where=str(key.child("faces")))
+
+
+def _tabs(given: dict, key: Key) -> TabsProfile:
+    tabs = TabsProfile(**given)
+    if tabs.min_width > tabs.width:
+        raise key.child("min_width").error(f"must not exceed tabs.width ({tabs.width:g} mm), "
+                                           f"got {tabs.min_width:g} mm")
+    return tabs
+
+
+def _labels(given: dict, key: Key) -> LabelsProfile:
+    labels = LabelsProfile(**given)
+    if labels.min_size > labels.size:
+        raise key.child("min_size").error(f"must not exceed labels.size ({labels.size:g} mm), "
+                                          f"got {labels.min_size:g} mm")
+    return labels
+
+
+_SCORED = ListOf(Choice(FOLD_TYPES), "a list of fold types to score", max_len=len(FOLD_TYPES), single=True)
+
+
+def _score(v, key: Key) -> tuple[str, ...]:
+    """folds.score: fold types a cutter scores; a single name, a list, or none."""
+    if v is None or (isinstance(v, str) and v.strip().lower() == "none"):
+        return ()
+    return _SCORED.read(v, key)
+
+
+_LENGTH = Length(0.0, MAX_LENGTH)
+_STYLE = Choice(FOLD_STYLES)
+
+PAPER_SECTION = Section({"size": Custom(_paper_size), "orientation": Choice(ORIENTATIONS),
+                         "margins": Custom(_margins), "margin": Custom(_margins)}, _paper)
+MODEL_SECTION = Section({
+    "scale": Maybe(Number(0.0, 1e15, above=True)),
+    "height": Maybe(Length(1.0, MAX_LENGTH)),
+    "size": Maybe(Length(1.0, MAX_LENGTH)),
+    "up": Choice(AXES),
+    "sliver_width": Length(0.0, 10.0),
+    "faces": Custom(_faces),
+}, _model)
+UNFOLD_SECTION = Section({
+    "strategy": Choice(("optimize", 1, 2, "best")),
+    "start": Int(0, 1 << 40),
+    "starts": Int(1, 1000),
+    "angles": Choice(ANGLE_MODES),
+    # the paper samples 20; each angle costs memory per candidate face
+    "n_angles": Int(1, MAX_N_ANGLES),
+    "time_budget": Number(0.0, 7 * 86400.0, unit=" s", seconds=True),
+    "seed": Int(0, (1 << 63) - 1),
+}, of(UnfoldProfile))
+TABS_SECTION = Section({
+    "enabled": Bool(),
+    "width": Length(0.0, 200.0, above=True),
+    # below 10 degrees the sides run almost along the seam: the tab is a sliver
+    "angle": Number(10.0, 90.0, unit=" degrees"),
+    "min_width": Length(0.0, 200.0, above=True),
+    "min_length": Length(0.0, 1000.0),
+    "zigzag": Bool(),
+}, _tabs)
+FOLDS_SECTION = Section({"mountain": _STYLE, "valley": _STYLE, "flat": _STYLE,
+                         "flat_angle": Number(0.0, 90.0, unit=" degrees"), "score": Custom(_score)},
+                        of(FoldsProfile))
+LABELS_SECTION = Section({
+    "vertex": Bool(), "edge": Bool(), "template": Bool(),
+    "size": Length(0.1, 100.0),
+    "min_size": Length(0.1, 100.0),
+    "template_size": Length(0.1, 200.0),
+    "margin": Length(0.0, 50.0),
+}, _labels)
+LAYOUT_SECTION = Section({"one_per_sheet": Bool(), "gap": Length(0.0, 200.0), "rotate": Bool()},
+                         of(LayoutProfile))
+OUTPUTS_SECTION = Section({"pdf": Bool(), "svg": Bool(), "json": Bool(), "dxf": Bool()}, of(OutputsProfile))
+REGISTRATION_SECTION = Section({
+    "marks": Bool(),
+    "size": Length(0.0, 200.0, above=True),
+    "arm": Length(0.0, 500.0, above=True),
+    "stroke": Length(0.0, 20.0, above=True),
+    # a printer leaves the last few mm of the sheet blank and the cutter's eye must see the
+    # whole mark: Silhouette Studio itself keeps marks 10 mm in; 3 mm is what is known to work
+    "inset": Length(MIN_INSET, 500.0),
+    "clearance": Length(0.0, 200.0),
+}, of(RegistrationProfile))
+
+#: every key a profile may hold
+PROFILE_FIELDS = {
+    "name": Text("a short name", max_len=200, scalars=True),
+    "description": Maybe(Text("a description")),
+    "device": Maybe(Text("a device name from devices/ or a device file path")),
+    "port": Maybe(Text("a port such as /dev/ttyUSB0 or usb://silhouette")),
+    "paper": PAPER_SECTION,
+    "model": MODEL_SECTION,
+    "unfold": UNFOLD_SECTION,
+    "tabs": TABS_SECTION,
+    "folds": FOLDS_SECTION,
+    "labels": LABELS_SECTION,
+    "layout": LAYOUT_SECTION,
+    "outputs": OUTPUTS_SECTION,
+    "registration": REGISTRATION_SECTION,
+    "print": PRINT_SECTION,
+    "render": Custom(read_render),
+}
 
 
 def profile_from_dict(data: dict, source: str = "(profile)", name: str = "profile",
                       origin: dict[str, str] | None = None) -> Profile:
-    """Validate a loaded YAML mapping into a :class:`Profile`."""
-    origin = origin or {}
-    top = _Reader(source, None, data, origin)
-    sections = ("paper", "model", "unfold", "tabs", "folds", "labels", "layout", "outputs", "registration",
-                "print")
-    top.check_keys(sections + ("device", "port", "name", "description"))
+    """Validate a loaded YAML mapping into a :class:`Profile`.
 
-    r = _section(data, "paper", source, origin)
-    r.check_keys(("size", "orientation", "margins", "margin"))
-    paper = _paper(r)
-
-    r = _section(data, "model", source, origin)
-    r.check_keys(tuple(k for k in _keys(ModelProfile) if k != "faces_where"))
-    given = [k for k in ("scale", "height", "size") if r.get(k, None) is not None]
-    if len(given) > 1:
-        raise ConfigError(f"{r.where(given[1])}: set only one of model.scale, model.height and model.size "
-                          f"({' and '.join(given)} are both set)")
-    model = ModelProfile(
-        scale=r.number("scale", 1.0, minimum=0.0, maximum=1e15, strict=True) if "scale" in given else None,
-        height=r.length("height", 150.0, minimum=1.0) if ("height" in given or not given) else None,
-        size=r.length("size", None, minimum=1.0) if "size" in given else None,
-        up=r.choice("up", "y", AXES),
-        sliver_width=r.length("sliver_width", 0.5, maximum=10.0),
-        faces=_faces(r),
-        faces_where=r.where("faces"),
-    )
-
-    r = _section(data, "unfold", source, origin)
-    r.check_keys(_keys(UnfoldProfile))
-    strategy = r.get("strategy", "optimize")
-    if strategy not in (1, 2, "best", "optimize") or isinstance(strategy, bool):
-        raise ConfigError(f"{r.where('strategy')}: expected optimize, 1, 2 or best, got {strategy!r}")
-    unfold = UnfoldProfile(
-        strategy=strategy,
-        start=r.integer("start", 0, minimum=0, maximum=1 << 40),
-        starts=r.integer("starts", 6, minimum=1, maximum=1000),
-        angles=r.choice("angles", "exact", ANGLE_MODES),
-        # the paper samples 20; each angle costs memory per candidate face
-        n_angles=r.integer("n_angles", 20, minimum=1, maximum=MAX_N_ANGLES),
-        time_budget=r.number("time_budget", 30.0, minimum=0.0, maximum=7 * 86400.0),
-        seed=r.integer("seed", 0, minimum=0, maximum=(1 << 63) - 1),
-    )
-
-    r = _section(data, "tabs", source, origin)
-    r.check_keys(_keys(TabsProfile))
-    tabs = TabsProfile(
-        enabled=r.boolean("enabled", True),
-        width=r.length("width", 5.0, strict=True, maximum=200.0),
-        angle=r.number("angle", 45.0, minimum=10.0, maximum=90.0),
-        min_width=r.length("min_width", 1.5, strict=True, maximum=200.0),
-        min_length=r.length("min_length", 3.0, maximum=1000.0),
-        zigzag=r.boolean("zigzag", False),
-    )
-    if tabs.min_width > tabs.width:
-        raise ConfigError(f"{r.where('min_width')}: must not exceed tabs.width ({tabs.width:g} mm), "
-                          f"got {tabs.min_width:g} mm")
-
-    r = _section(data, "folds", source, origin)
-    r.check_keys(_keys(FoldsProfile))
-    score = r.get("score", [])
-    if score in (None, "none"):
-        score = []
-    if isinstance(score, str):
-        score = [score]
-    if not isinstance(score, list) or any(not isinstance(s, str) or s not in FOLD_TYPES for s in score):
-        raise ConfigError(f"{r.where('score')}: expected a list of fold types from {', '.join(FOLD_TYPES)}, "
-                          f"got {score!r}")
-    folds = FoldsProfile(
-        mountain=r.choice("mountain", "dash-dot", FOLD_STYLES),
-        valley=r.choice("valley", "dashed", FOLD_STYLES),
-        flat=r.choice("flat", "thin", FOLD_STYLES),
-        flat_angle=r.number("flat_angle", 5.0, minimum=0.0, maximum=90.0),
-        score=tuple(score),
-    )
-
-    r = _section(data, "labels", source, origin)
-    r.check_keys(_keys(LabelsProfile))
-    labels = LabelsProfile(
-        vertex=r.boolean("vertex", True),
-        edge=r.boolean("edge", True),
-        template=r.boolean("template", True),
-        size=r.length("size", 2.5, minimum=0.1, maximum=100.0),
-        min_size=r.length("min_size", 2.0, minimum=0.1, maximum=100.0),
-        template_size=r.length("template_size", 5.0, minimum=0.1, maximum=200.0),
-        margin=r.length("margin", 0.4, maximum=50.0),
-    )
-    if labels.min_size > labels.size:
-        raise ConfigError(f"{r.where('min_size')}: must not exceed labels.size ({labels.size:g} mm), "
-                          f"got {labels.min_size:g} mm")
-
-    r = _section(data, "layout", source, origin)
-    r.check_keys(_keys(LayoutProfile))
-    layout = LayoutProfile(
-        one_per_sheet=r.boolean("one_per_sheet", False),
-        gap=r.length("gap", 3.0, maximum=200.0),
-        rotate=r.boolean("rotate", True),
-    )
-
-    r = _section(data, "outputs", source, origin)
-    r.check_keys(_keys(OutputsProfile))
-    outputs = OutputsProfile(pdf=r.boolean("pdf", True), svg=r.boolean("svg", True), json=r.boolean("json", True),
-                             dxf=r.boolean("dxf", False))
-
-    r = _section(data, "registration", source, origin)
-    r.check_keys(_keys(RegistrationProfile))
-    registration = RegistrationProfile(
-        marks=r.boolean("marks", False),
-        size=r.length("size", 5.0, strict=True, maximum=200.0),
-        arm=r.length("arm", 20.0, strict=True, maximum=500.0),
-        stroke=r.length("stroke", 0.5, strict=True, maximum=20.0),
-        inset=r.length("inset", 10.0, maximum=500.0),
-        clearance=r.length("clearance", 3.0, maximum=200.0),
-    )
-
-    r = _section(data, "print", source, origin)
-    r.check_keys(_keys(PrintProfile))
-    printing = PrintProfile(
-        texture=r.boolean("texture", True),
-        dpi=r.number("dpi", 300.0, minimum=36.0, maximum=1200.0),
-        tab_fill=r.choice("tab_fill", "neutral", TAB_FILLS),
-        bleed=r.length("bleed", 0.5, maximum=5.0),
-        halo=r.boolean("halo", True),
-        line_color=_line_color(r),
-        jpeg_quality=r.integer("jpeg_quality", 90, minimum=1),
-    )
-    if printing.jpeg_quality > 95:
-        raise ConfigError(f"{r.where('jpeg_quality')}: must be at most 95 (above, JPEG files grow with no "
-                          f"visible gain), got {printing.jpeg_quality}")
-
-    device = top.text("device", None)
-    port = top.text("port", None)
-    label = data.get("name", name)
-    if not isinstance(label, (str, int, float)) or isinstance(label, bool) or len(str(label)) > 200:
-        raise ConfigError(f"{origin.get('name') or source + ': name'}: expected a short text, got {_shown(label)}")
-    description = data.get("description")
-    if description is not None and (not isinstance(description, str) or len(description) > MAX_TEXT):
-        raise ConfigError(f"{origin.get('description') or source + ': description'}: expected a text, "
-                          f"got {_shown(description)}")
+    source : the file, named in every error; origin : dotted key -> the option that set it
+    """
+    top = Key(source, (), origin or {})
+    given = read_mapping(PROFILE_FIELDS, data, top)
+    # a section left out is read as empty: its dataclass's defaults, through the same build
+    sec = {k: given[k] if k in given else PROFILE_FIELDS[k].read(None, top.child(k))
+           for k in PROFILE_FIELDS if isinstance(PROFILE_FIELDS[k], (Section, Custom))}
+    paper, folds, printing = sec["paper"], sec["folds"], sec["print"]
+    render, styled = sec["render"]
+    style = profile_style(render, styled, {"mountain": folds.mountain, "valley": folds.valley, "flat": folds.flat},
+                          printing, top.child("folds"))
+    registration = sec["registration"]
+    device = given.get("device")
     reach = None
     if device is not None:
-        from ..devices import load_device
-
         dev = load_device(device)
         if registration.marks and not dev.registration:
             # print-and-cut marks only for a device that finds them: another device counts from the
@@ -619,110 +566,18 @@ def profile_from_dict(data: dict, source: str = "(profile)", name: str = "profil
         if not registration.marks:
             # templates stay where the device reaches from that origin (the 7475A: 2.5..194.6 mm across A4)
             reach = dev.reach_on(paper.width, paper.height)
-    prof = Profile(name=str(label), source=source, paper=paper, model=model, unfold=unfold,
-                   tabs=tabs, folds=folds, labels=labels, layout=layout, outputs=outputs,
-                   registration=registration, printing=printing, device=device, port=port, reach=reach)
+    prof = Profile(name=str(given.get("name", name)), source=source, paper=paper, model=sec["model"],
+                   unfold=sec["unfold"], tabs=sec["tabs"], folds=folds, labels=sec["labels"], layout=sec["layout"],
+                   outputs=sec["outputs"], registration=registration, printing=printing, render=style,
+                   device=device, port=given.get("port"), reach=reach)
     x0, y0, x1, y1 = prof.printable
     if x1 - x0 <= 0 or y1 - y0 <= 0:
         what = "margins" if not registration.marks else "margins and registration marks"
-        raise ConfigError(f"{paper_where(r, origin, source)}: the {what} leave no printable area on "
-                          f"{paper.width:g} x {paper.height:g} mm paper")
+        raise top.child("paper").child("margins").error(
+            f"the {what} leave no printable area on {paper.width:g} x {paper.height:g} mm paper; write smaller "
+            "margins")
     return prof
 
-
-def _faces(r: _Reader) -> int | str | None:
-    """model.faces: a whole number of faces (at least MIN_FACES), 'auto', or unset."""
-    v = r.get("faces", None)
-    if v is None:
-        return None
-    if isinstance(v, str) and v.strip().lower() == "auto":
-        return "auto"
-    if isinstance(v, bool) or not isinstance(v, int):
-        raise ConfigError(f"{r.where('faces')}: expected a face count (a whole number, at least "
-                          f"{MIN_FACES}) or auto, got {v!r}; e.g. {_faces_example(r)}")
-    if v < MIN_FACES:
-        raise ConfigError(f"{r.where('faces')}: must be at least {MIN_FACES} faces, got {v}; "
-                          f"e.g. {_faces_example(r)}")
-    return v
-
-
-def _faces_example(r: _Reader) -> str:
-    where = r.where("faces")
-    if where.startswith("--faces"):
-        return "--faces 600 or --faces auto"
-    if where.startswith("--set"):
-        return "--set model.faces=600 or --set model.faces=auto"
-    return "model.faces: 600 or model.faces: auto"
-
-
-_HEX_COLOR = re.compile(r"#([0-9a-fA-F]{6}|[0-9a-fA-F]{3})")
-_LINE_COLORS = {"black": (0.0, 0.0, 0.0), "white": (1.0, 1.0, 1.0)}
-
-
-def _line_color(r: _Reader) -> tuple[float, float, float] | None:
-    """print.line_color: 'auto' (the usual colours), black, white or '#rrggbb'."""
-    v = r.get("line_color", "auto")
-    if isinstance(v, str):
-        s = v.strip().lower()
-        if s == "auto":
-            return None
-        if s in _LINE_COLORS:
-            return _LINE_COLORS[s]
-        m = _HEX_COLOR.fullmatch(s)
-        if m:
-            h = m.group(1) if len(m.group(1)) == 6 else "".join(c * 2 for c in m.group(1))
-            return tuple(int(h[i:i + 2], 16) / 255.0 for i in (0, 2, 4))
-    raise ConfigError(f"{r.where('line_color')}: expected auto, black, white or '#rrggbb', got {v!r}")
-
-
-def paper_where(_r, origin, source) -> str:
-    return origin.get("paper.margins") or f"{source}: paper.margins"
-
-
-def _paper(r: _Reader) -> PaperProfile:
-    size = r.get("size", "A4")
-    if isinstance(size, str) and size.strip().lower() in PAPER_SIZES:
-        w, h = PAPER_SIZES[size.strip().lower()]
-        label = size.strip()
-    elif isinstance(size, str) and re.fullmatch(r"\s*[^xX×*]+[xX×*][^xX×*]+\s*", size):
-        a, b = re.split(r"[xX×*]", size.strip(), maxsplit=1)
-        # '8.5x11in': a unit written once applies to both numbers
-        unit = re.search(r"[a-z]+\s*$", b.strip().lower())
-        if unit and not re.search(r"[a-z]", a.lower()):
-            a = a.strip() + unit.group(0)
-        w = parse_length(a.strip(), where=r.where("size"))
-        h = parse_length(b.strip(), where=r.where("size"))
-        if not (MIN_PAPER <= w <= MAX_LENGTH and MIN_PAPER <= h <= MAX_LENGTH):
-            raise ConfigError(f"{r.where('size')}: width and height must be between {MIN_PAPER:g} mm and "
-                              f"{MAX_LENGTH / 1000:g} m, got {_shown(size)}")
-        label = size.strip()
-    else:
-        names = ", ".join(s.upper() if len(s) == 2 else s.title() for s in PAPER_SIZES)
-        raise ConfigError(f"{r.where('size')}: expected {names} "
-                          f"or WIDTHxHEIGHT such as 200x280mm, got {size!r}")
-    orientation = r.choice("orientation", "portrait", ORIENTATIONS)
-    if (orientation == "portrait") != (w <= h):
-        w, h = h, w
-    if "margin" in r.values and "margins" in r.values:
-        raise ConfigError(f"{r.where('margin')}: set paper.margins or paper.margin, not both")
-    key = "margin" if "margin" in r.values else "margins"
-    m = r.get(key, None)
-    if m is None:
-        margins = PaperProfile().margins
-    elif isinstance(m, dict):
-        sub = _Reader(r.source, f"{r.section}.{key}", m, r.origin)
-        sub.check_keys(("top", "right", "bottom", "left"))
-        d = PaperProfile().margins
-        margins = tuple(sub.length(k, d[i]) for i, k in enumerate(("top", "right", "bottom", "left")))
-    elif isinstance(m, list):
-        if len(m) != 4:
-            raise ConfigError(f"{r.where(key)}: give one length, four (top, right, bottom, left) or a mapping")
-        margins = tuple(_Reader(r.source, f"{r.section}.{key}", {str(i): v for i, v in enumerate(m)}, r.origin)
-                        .length(str(i), 0.0) for i in range(4))
-    else:
-        one = r.length(key, 10.0)
-        margins = (one, one, one, one)
-    return PaperProfile(size=label, orientation=orientation, width=w, height=h, margins=margins)
 
 
 def with_overrides(profile: Profile, **sections) -> Profile:
