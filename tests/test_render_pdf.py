@@ -190,9 +190,9 @@ def test_render_style_from_mapping():
 
 
 @pytest.mark.parametrize("bad, words", [
-    ({"colour": "red"}, "'colour'"),
-    ({"lines": {"fold": {}}}, "'fold'"),
-    ({"lines": {"cut": {"wdth": 1}}}, "render.lines.cut: unknown key 'wdth'"),
+    ({"colour": "red"}, "render.colour: unknown key"),
+    ({"lines": {"fold": {}}}, "render.lines.fold: unknown key"),
+    ({"lines": {"cut": {"wdth": 1}}}, "render.lines.cut.wdth: unknown key (did you mean 'width'?)"),
     ({"lines": {"cut": {"width": -1}}}, "render.lines.cut.width"),
     ({"lines": {"cut": {"width": "3 parsecs"}}}, "render.lines.cut.width"),
     ({"lines": {"valley": {"dash": "2mm"}}}, "render.lines.valley.dash"),
@@ -205,7 +205,7 @@ def test_render_style_errors_name_file_and_key(bad, words):
     with pytest.raises(ConfigError) as err:
         RenderStyle.from_mapping(bad, "profiles/x.yaml: render")
     msg = str(err.value)
-    assert msg.startswith("profiles/x.yaml: render") and words in msg
+    assert msg.startswith("profiles/x.yaml: render") and words in msg and "\n" not in msg
 
 
 def test_tabs_without_fills_are_shaded_and_own_header_is_kept():
@@ -234,22 +234,27 @@ def test_pdf_text_escapes_and_encodes():
     assert any("odd (name)" in t for t in shown)
 
 
-def test_style_from_profile_reads_fold_style_names():
-    from types import SimpleNamespace
-
+def test_style_from_profile_reads_fold_style_names(tmp_path):
+    from papertemplates.config import load_profile
     from papertemplates.render.style import style_from_profile
 
-    folds = SimpleNamespace(mountain="dashed", valley="dotted", flat="hidden")
-    s = style_from_profile(SimpleNamespace(source="p.yaml", folds=folds))
+    p = tmp_path / "p.yaml"
+    p.write_text("folds: {mountain: dashed, valley: dotted, flat: hidden}\n")
+    s = style_from_profile(load_profile(str(p)))
     assert s.line(MOUNTAIN).dash == (3.0, 1.5) and s.line(MOUNTAIN).rgb == RenderStyle().line(MOUNTAIN).rgb
     assert s.line(VALLEY).dash == (0.6, 1.0)
     assert s.line(FLAT).visible is False
-    s = style_from_profile(SimpleNamespace(source="p.yaml", folds=folds,
-                                           render={"lines": {"flat": {"width": "0.2mm"}}}))
+    # a line the render section styles explicitly wins over its fold style name
+    p.write_text("folds: {mountain: dashed, valley: dotted, flat: hidden}\n"
+                 "render: {lines: {flat: {width: 0.2mm}}}\n")
+    s = style_from_profile(load_profile(str(p)))
     assert s.line(FLAT).visible is True and s.line(FLAT).width == pytest.approx(0.2)
-    with pytest.raises(ConfigError, match="p.yaml: folds.valley"):
-        style_from_profile(SimpleNamespace(source="p.yaml", folds=SimpleNamespace(valley="wavy")))
-    assert style_from_profile(SimpleNamespace()) == RenderStyle()
+    p.write_text("folds: {valley: wavy}\n")
+    with pytest.raises(ConfigError, match="p.yaml: folds.valley: expected one of dashed"):
+        load_profile(str(p))
+    # the profile's print: section reaches the style
+    p.write_text("print: {dpi: 150}\n")
+    assert style_from_profile(load_profile(str(p))).printing.dpi == 150.0
 
 
 def test_writers_accept_default_style_and_mesh_argument(sphere):

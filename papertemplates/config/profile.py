@@ -295,13 +295,15 @@ def load_profile(name_or_path: str | os.PathLike | None = None, overrides: list[
             text = path.read_text(encoding="utf-8")
         except OSError as exc:
             raise ConfigError(f"{source}: cannot read ({exc.strerror})") from None
-        except UnicodeDecodeError:
-            raise ConfigError(f"{source}: not a text file") from None
+        except UnicodeDecodeError as exc:
+            raise ConfigError(f"{source}: not a text file in UTF-8 (byte {exc.start} is not); save it as UTF-8"
+                              ) from None
         data = load_yaml(text, source)
         if data is None:
             data = {}
         if not isinstance(data, dict):
-            raise ConfigError(f"{source}: a profile must be a mapping of sections, got {type(data).__name__}")
+            raise ConfigError(f"{source}: expected a mapping of sections (paper:, model:, tabs:, ...), "
+                              f"got {type(data).__name__} {shown(data)}")
     origin: dict[str, str] = {}
     for item in overrides or ():
         key, value = _parse_override(item)
@@ -321,7 +323,7 @@ def _parse_override(item: str) -> tuple[str, object]:
     try:
         value = load_yaml(raw, f"--set {item}") if raw.strip() else None
     except ConfigError as exc:
-        if "alias" in str(exc) or "too large" in str(exc):
+        if "alias" in str(exc) or "too large" in str(exc) or "given twice" in str(exc):
             raise
         value = raw
     if isinstance(value, str) and re.fullmatch(r"\s*[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+\s*", value):
