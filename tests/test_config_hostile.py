@@ -19,7 +19,7 @@ from papertemplates.resources import shipped
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
-from test_hostile_inputs import cli, one_line_error  # noqa: E402
+from test_hostile_inputs import cli, one_line_error
 
 
 def one_line(exc: ConfigError, where: str, key: str, words: str) -> str:
@@ -105,6 +105,9 @@ def test_profile_file_errors(tmp_path, text, key, words):
     (b"tabs: [1, 2\n", "not valid YAML at line 2"),
     (b"name: " + b"[" * 5000 + b"\n", "nested too deeply"),
     (b"x" * (2 << 20), "too large for a settings file"),
+    (b"unfold: {seed: " + b"9" * 5000 + b"}\n", "a number with thousands of digits"),
+    (b"x: !!python/object:os.system {}\n", "not valid YAML"),
+    (b"? [a, b]\n: 1\n", "not valid YAML"),
 ])
 def test_profile_files_that_are_not_profiles(tmp_path, data, words):
     f = tmp_path / "p.yaml"
@@ -183,6 +186,8 @@ SET_CASES = [
     ("render={font: Courier, font: Times-Roman}", "--set render={font: Courier, font: Times-Roman}",
      "given twice"),
     ("outputs.dxf=maybe", "--set outputs.dxf", "expected true or false, got 'maybe'"),
+    ("unfold.seed=" + "9" * 5000, "--set unfold.seed", "expected a whole number between 0 and"),
+    ("tabs.width.x=3", "--set tabs.width.x", "tabs.width is not a section"),
 ]
 
 

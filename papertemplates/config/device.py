@@ -9,13 +9,26 @@ documented in ``docs/devices.md``. ``papertemplates.devices`` re-exports this mo
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import ConfigError
-from .schema import Bool, Choice, Custom, Int, Key, Length, ListOf, Maybe, Number, Section, Text, read_mapping, shown
+from .schema import (
+    Bool,
+    Choice,
+    Custom,
+    Int,
+    Key,
+    Length,
+    ListOf,
+    Maybe,
+    Number,
+    Section,
+    Text,
+    read_mapping,
+    shown,
+)
 from .yaml_reader import load_yaml
 
 PROTOCOLS = ("hpgl", "gpgl")

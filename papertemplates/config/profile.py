@@ -21,9 +21,30 @@ from ..errors import ConfigError
 from ..simplify import MIN_FACES
 from ..units import parse_length
 from .device import Device, load_device
-from .schema import (Bool, Choice, Custom, Int, Key, Length, ListOf, Maybe, Number, Section, Text, of,
-                     read_mapping, shown)
-from .style import FOLD_STYLE_NAMES, PRINT_SECTION, PrintProfile, RenderStyle, profile_style, read_render
+from .schema import (
+    Bool,
+    Choice,
+    Custom,
+    Int,
+    Key,
+    Length,
+    ListOf,
+    Maybe,
+    Number,
+    Section,
+    Text,
+    of,
+    read_mapping,
+    shown,
+)
+from .style import (
+    FOLD_STYLE_NAMES,
+    PRINT_SECTION,
+    PrintProfile,
+    RenderStyle,
+    profile_style,
+    read_render,
+)
 from .yaml_reader import load_yaml
 
 #: paper sizes in mm, portrait (width, height)
@@ -268,7 +289,7 @@ def find_profile(name_or_path: str | os.PathLike) -> Path:
     if p.is_dir():
         raise ConfigError(f"{text}: is a directory, not a profile file")
     found = shipped("profiles")
-    stem = p.name[:-5] if p.name.endswith(".yaml") else p.name[:-4] if p.name.endswith(".yml") else p.name
+    stem = p.name[:-5] if p.name.endswith(".yaml") else p.name.removesuffix(".yml")
     if p.parent == Path(".") and stem in found:
         return found[stem]
     names = ", ".join(found) or "(none)"

@@ -60,7 +60,7 @@ class Key:
     origin: Mapping[str, str] = field(default_factory=dict, compare=False)
 
     @classmethod
-    def parse(cls, where: str) -> "Key":
+    def parse(cls, where: str) -> Key:
         """'FILE: a.b' -> Key('FILE', ('a', 'b')); 'a.b' -> Key('', ('a', 'b'))."""
         source, sep, dotted = where.rpartition(": ")
         return cls(source if sep else "", tuple(p for p in dotted.split(".") if p))
@@ -69,10 +69,10 @@ class Key:
     def dotted(self) -> str:
         return ".".join(self.path)
 
-    def child(self, name) -> "Key":
+    def child(self, name) -> Key:
         return Key(self.source, self.path + (str(name),), self.origin)
 
-    def item(self, i: int) -> "Key":
+    def item(self, i: int) -> Key:
         """The i-th item of a list: 'frame.inset[1]'."""
         last = self.path[-1] if self.path else ""
         return Key(self.source, self.path[:-1] + (f"{last}[{i}]",), self.origin)

@@ -31,10 +31,38 @@ import re
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
-from ..drawing import (CUT, FACE, FILL_ROLES, FLAT, FOLD_ROLES, LINE, MARK, MARK_FILL, MOUNTAIN, STROKE_ROLES,
-                       TAB, TAB_HINGE, VALLEY, FillStyle, LineStyle)
+from ..drawing import (
+    CUT,
+    FACE,
+    FILL_ROLES,
+    FLAT,
+    FOLD_ROLES,
+    LINE,
+    MARK,
+    MARK_FILL,
+    MOUNTAIN,
+    STROKE_ROLES,
+    TAB,
+    TAB_HINGE,
+    VALLEY,
+    FillStyle,
+    LineStyle,
+)
 from ..errors import ConfigError
-from .schema import Bool, Choice, Custom, Int, Key, Length, ListOf, Number, Section, of, read_mapping, shown
+from .schema import (
+    Bool,
+    Choice,
+    Custom,
+    Int,
+    Key,
+    Length,
+    ListOf,
+    Number,
+    Section,
+    of,
+    read_mapping,
+    shown,
+)
 
 #: fonts every PDF viewer has (reportlab's standard fonts, never embedded) with
 #: their cap height as a fraction of the font size, and the SVG family to ask for
@@ -229,7 +257,7 @@ class RenderStyle:
         return _text_width(text, self.font, float(cap))
 
     @classmethod
-    def from_mapping(cls, d: dict | None, where: str | Key = "render") -> "RenderStyle":
+    def from_mapping(cls, d: dict | None, where: str | Key = "render") -> RenderStyle:
         """Build a style from plain values (see the module docstring for the keys).
 
         d : mapping from YAML, or None for all defaults
@@ -265,7 +293,8 @@ _FILL_FIELDS = {"color": Custom(parse_color), "visible": Bool()}
 _RENAMED = {"color": "rgb"}
 
 
-def _restyled(base: LineStyle | FillStyle, given: dict) -> LineStyle | FillStyle:
+def _restyled(base, given: dict):
+    """`base` (a LineStyle or FillStyle) with the given keys replaced ('color' sets rgb)."""
     return replace(base, **{_RENAMED.get(k, k): v for k, v in given.items()})
 
 

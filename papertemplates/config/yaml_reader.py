@@ -70,5 +70,8 @@ def load_yaml(text: str, where: str):
         raise ConfigError(f"{where}: not valid YAML{at} ({problem})") from None
     except RecursionError:
         raise ConfigError(f"{where}: nested too deeply") from None
+    except ValueError:
+        # Python refuses to turn a 5000-digit number into an int: no setting is that long
+        raise ConfigError(f"{where}: not valid settings: a number with thousands of digits") from None
     finally:
         loader.dispose()
