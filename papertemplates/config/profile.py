@@ -604,5 +604,8 @@ def profile_from_dict(data: dict, source: str = "(profile)", name: str = "profil
 
 
 def with_overrides(profile: Profile, **sections) -> Profile:
-    """A copy of `profile` with whole sections replaced (for callers building profiles in code)."""
+    """A copy of `profile` with whole sections replaced (for callers building profiles in code).
+
+    ``render`` is not rebuilt: replacing ``folds`` or ``printing`` leaves the style as read (pass
+    ``render=`` too, or read the changed profile with ``load_profile(..., overrides)``)."""
     return replace(profile, **sections)
