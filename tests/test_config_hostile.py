@@ -300,3 +300,17 @@ def test_cli_answers_hostile_settings_in_one_line(tmp_path):
     p, _ = cli("send", job, "--device", dev, "--port", "sim://x", "--unchecked", timeout=30)
     one_line_error(p, f"{dev}: overcutt: unknown key")
     assert not (tmp_path / "o").exists()
+
+
+def test_a_profiles_render_section_reaches_the_svg(tmp_path):
+    """The documented render: section, end to end: the font and the cut width it asks for are
+    what the sheet SVG carries."""
+    from papertemplates.cli import main
+
+    f = tmp_path / "styled.yaml"
+    f.write_text("render:\n  font: courier-bold\n  lines: {cut: {width: 0.5mm, color: '#ff0000'}}\n"
+                 "unfold: {strategy: 1}\noutputs: {pdf: false, json: false}\n")
+    assert main(["fab", "example:sphere56", "--profile", str(f), "-o", str(tmp_path / "o")]) == 0
+    svg = (tmp_path / "o" / "sphere56-sheet1.svg").read_text()
+    assert "'Courier New', Courier, monospace" in svg and 'font-weight="bold"' in svg
+    assert 'stroke="#ff0000" stroke-width="0.5"' in svg

@@ -80,11 +80,11 @@ class Key:
     def __str__(self) -> str:
         dotted = self.dotted
         for i in range(len(self.path), 0, -1):
-            # a value inside what an option set names the option: '--set paper.margins[3]'
+            # a value inside what an option set is named by the option: '--set paper.margins[3]'
             prefix = ".".join(self.path[:i]).split("[")[0]
             named = self.origin.get(prefix)
             if named:
-                return named + dotted[len(prefix):] if i < len(self.path) or "[" in dotted else named
+                return named if prefix == dotted else named + dotted[len(prefix):]
         if not dotted:
             return self.source or "(settings)"
         return f"{self.source}: {dotted}" if self.source else dotted
