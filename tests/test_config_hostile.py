@@ -73,7 +73,8 @@ PROFILE_CASES = [
     ("render: {lines: {cut: {width: 0}}}\n", "render.lines.cut.width", "too small: must be greater than 0 mm"),
     ("render: {lines: {valley: {dash: []}}}\n", "render.lines.valley", "a fold line needs a dash pattern"),
     ("print: {jpeg_quality: 0}\n", "print.jpeg_quality", "too small: must be a whole number between 1 and 95"),
-    ("model: {faces: 3}\n", "model.faces", "must be between"),
+    ("model: {faces: 3}\n", "model.faces", "too small: must be at least 4 faces, got 3; e.g. model.faces: 600"),
+    ("model: {faces: 100000000000}\n", "model.faces", "too large: must be at most 10000000 faces"),
     # cross-key rules name the key to change
     ("tabs: {width: 3mm, min_width: 4mm}\n", "tabs.min_width", "must not exceed tabs.width (3 mm)"),
     ("model: {height: 100mm, scale: 10}\n", "model.height", "set only one of"),

@@ -431,8 +431,10 @@ def _faces(v, key: Key) -> int | str | None:
     if isinstance(v, bool) or not isinstance(v, int):
         raise key.error(f"expected a face count (a whole number, at least {MIN_FACES}) or auto, got {shown(v)}; "
                         f"e.g. {_faces_example(key)}")
-    if not MIN_FACES <= v <= MAX_FACES:
-        raise key.error(f"must be between {MIN_FACES} and {MAX_FACES} faces, got {v}; e.g. {_faces_example(key)}")
+    if v < MIN_FACES:
+        raise key.error(f"too small: must be at least {MIN_FACES} faces, got {v}; e.g. {_faces_example(key)}")
+    if v > MAX_FACES:
+        raise key.error(f"too large: must be at most {MAX_FACES} faces, got {v}; e.g. {_faces_example(key)}")
     return v
 
 
