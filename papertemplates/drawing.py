@@ -76,7 +76,35 @@ class Backend(Protocol):
         is at (x, y) with the box centred vertically (anchor 'start'). size is the cap height
         in mm; angle in degrees, counter-clockwise as seen on the page."""
 
+    def triangles(self, tri: np.ndarray, rgb: np.ndarray, role: str) -> None:
+        """Many filled triangles, drawn in the order given, each filled and edged in its own colour.
+        tri : (m, 3, 2) float64 mm; rgb : (m, 3) float64 in [0, 1]"""
+
+    def segments(self, seg: np.ndarray, role: str, style: LineStyle) -> None:
+        """Many straight segments in one style. seg : (m, 2, 2) float64 mm"""
+
     def end_page(self) -> None: ...
 
     def finish(self) -> bytes:
         """The whole document."""
+
+
+class Batches:
+    """:meth:`Backend.triangles` and :meth:`Backend.segments` through ``polygon`` and ``polyline``,
+    one call per primitive: for writers with no faster way to draw many at once."""
+
+    def polyline(self, points: np.ndarray, closed: bool, role: str, style: LineStyle) -> None:
+        raise NotImplementedError
+
+    def polygon(self, points: np.ndarray, role: str, fill: FillStyle, edge: LineStyle | None) -> None:
+        raise NotImplementedError
+
+    def triangles(self, tri: np.ndarray, rgb: np.ndarray, role: str) -> None:
+        for t, c in zip(np.asarray(tri, dtype=np.float64), np.asarray(rgb, dtype=np.float64)):
+            col = (float(c[0]), float(c[1]), float(c[2]))
+            # edged in the fill colour, as PdfBackend.triangles: no hairline cracks between faces
+            self.polygon(t, role, FillStyle(rgb=col), LineStyle(width=0.05, rgb=col))
+
+    def segments(self, seg: np.ndarray, role: str, style: LineStyle) -> None:
+        for s in np.asarray(seg, dtype=np.float64):
+            self.polyline(s, False, role, style)

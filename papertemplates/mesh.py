@@ -57,6 +57,12 @@ class Mesh:
     area : (f,) float64
     look : the file's texture and colours (papertemplates.look), None when it has none;
       kept per file face, apart from the merged vertices, so UV seams survive
+    file_faces : (f, 3) int64
+      The file's vertex index at each corner of ``faces`` (0-based, the file's own vertex list,
+      before duplicates were merged): ``file_faces[f, j]`` is where ``faces[f, j]`` came from,
+      so a row is the file's face line, reversed where the face was ``flipped``.
+    flipped : (f,) bool
+      Faces whose winding was reversed to make the mesh consistent (and outward).
     """
 
     name: str
@@ -73,6 +79,8 @@ class Mesh:
     fold_angle: np.ndarray
     area: np.ndarray
     look: Look | None = None
+    file_faces: np.ndarray | None = None
+    flipped: np.ndarray | None = None
 
     @property
     def n_faces(self) -> int:
@@ -135,20 +143,55 @@ def load_mesh(path: str | os.PathLike) -> Mesh:
     faces = np.asarray(loaded.faces, dtype=np.int64)
     if len(faces) == 0:
         raise MeshError(f"{path}: no faces found (a mesh with only points, or not a valid {ext[1:].upper()} file)")
-    mesh = mesh_from_arrays(vertices, faces, name=os.path.splitext(os.path.basename(path))[0], source=path)
+    file_vertex = _obj_vertex_index(path, vertices) if ext == ".obj" else None
+    mesh = mesh_from_arrays(vertices, faces, name=os.path.splitext(os.path.basename(path))[0], source=path,
+                            file_vertex=file_vertex)
     from .look import look_from_trimesh
 
     look = look_from_trimesh(loaded, path)
     return mesh if look is None else replace(mesh, look=look)
 
 
-def mesh_from_arrays(vertices, faces, name: str = "mesh", source: str | None = None) -> Mesh:
+def _obj_vertex_index(path: str, vertices: np.ndarray) -> np.ndarray | None:
+    """(v,) int64: the index of each loaded vertex among the OBJ's ``v`` lines, or None.
+
+    trimesh splits vertices at texture seams and drops unused ones, so its indices are not the
+    file's; the file's are found by exact coordinates (the same decimal text parses to the same
+    float). Coincident ``v`` lines are one point: the first is taken.
+    """
+    rows = []
+    with open(path, "rb") as fh:
+        for line in fh:
+            if line.startswith(b"v ") or line.startswith(b"v\t"):
+                parts = line.split()
+                if len(parts) < 4:
+                    return None
+                try:
+                    rows.append((float(parts[1]), float(parts[2]), float(parts[3])))
+                except ValueError:
+                    return None
+    first: dict[tuple[float, float, float], int] = {}
+    for i, row in enumerate(rows):
+        first.setdefault(row, i)
+    out = np.empty(len(vertices), dtype=np.int64)
+    for i, row in enumerate(vertices.tolist()):
+        k = first.get((row[0], row[1], row[2]))
+        if k is None:
+            return None        # not the file's coordinates (a reader that transforms): keep the reader's
+        out[i] = k
+    return out
+
+
+def mesh_from_arrays(vertices, faces, name: str = "mesh", source: str | None = None,
+                     file_vertex: np.ndarray | None = None) -> Mesh:
     """Build a :class:`Mesh` from arrays.
 
     Parameters
     ----------
     vertices : (v, 3) float
     faces : (f, 3) int
+    file_vertex : (v,) int64, the file's index of each of `vertices` (None: their own positions);
+      ``Mesh.file_faces`` is given in these
     """
     where = source or name
     vertices = np.asarray(vertices, dtype=np.float64)
@@ -171,9 +214,12 @@ def mesh_from_arrays(vertices, faces, name: str = "mesh", source: str | None = N
         raise MeshError(f"{where}: vertex {bad_v} (used by face {bad_f}) has a NaN or infinite coordinate")
 
     _check_magnitude(vertices, used, faces, where)
+    given = faces if file_vertex is None else np.asarray(file_vertex, dtype=np.int64)[faces]
     vertices, faces = _merge_vertices(vertices, faces)
-    faces = _orient(vertices, faces)
-    return _derive(name, vertices, faces)
+    faces, flipped = _orient(vertices, faces)
+    # the file's corners in the order the faces now run: reversed rows where the winding was turned
+    file_faces = np.where(flipped[:, None], given[:, ::-1], given)
+    return replace(_derive(name, vertices, faces), file_faces=file_faces, flipped=flipped)
 
 
 #: coordinates and lengths whose squares float64 holds (areas, normals, distances are squares)
@@ -208,8 +254,9 @@ def _merge_vertices(vertices, faces):
     return uniq, remap[faces]
 
 
-def _orient(vertices, faces):
-    """Make winding consistent per connected piece, normals outward where closed.
+def _orient(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
+    """Make winding consistent per connected piece, normals outward where closed: the faces
+    (f, 3) int64 so wound, and (f,) bool which of them were reversed.
 
     Whole faces are flipped (vertex order reversed), so face indices and order are
     unchanged. A breadth-first walk over edges with exactly two faces decides each
@@ -272,7 +319,7 @@ def _orient(vertices, faces):
     inward = (comp_vol < 0) & ~comp_open
     turn = inward[comp]
     out[turn] = out[turn][:, ::-1]
-    return out
+    return out, flip ^ turn
 
 
 def _derive(name, vertices, faces) -> Mesh:

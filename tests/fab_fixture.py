@@ -152,7 +152,7 @@ def build(mesh: Mesh, size_mm: float = 80.0, paper=(210.0, 297.0), margin: float
                             tuple(d["templates"]), tuple(d["tabs"]), tuple(d["strokes"]), tuple(d["fills"]),
                             tuple(d["labels"])) for i, d in enumerate(per_sheet))
     size = tuple(float(x) for x in np.ptp(mesh_mm.vertices, axis=0))
-    fab = Fabrication(mesh.name, k, sheets, tabless=(), extra={"size_mm": size})
+    fab = Fabrication(mesh.name, k, sheets, tabless=(), size_mm=(size[0], size[1], size[2]))
     return fab, mesh_mm
 
 

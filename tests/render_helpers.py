@@ -7,8 +7,10 @@ import io
 import numpy as np
 from pypdf import PdfReader
 
+from papertemplates.drawing import Batches
 
-class RecordingBackend:
+
+class RecordingBackend(Batches):
     """A Backend that remembers every call, for checking what the front end draws."""
 
     def __init__(self):

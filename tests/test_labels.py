@@ -76,7 +76,7 @@ def test_kept_fractions(sheets):
     name, result, _ = sheets
     _, _, want_v, want_e = CASES[name]
     labs = [lab for s in result.fabrication.sheets for lab in s.labels]
-    dropped = result.fabrication.extra["dropped_labels"]
+    dropped = result.stats.labels.dropped_json()
     nv = sum(lab.role == "vertex" for lab in labs)
     ne = sum(lab.role == "edge" for lab in labs)
     assert nv + len(dropped["vertex"]) == 3 * result.mesh.n_faces

@@ -256,7 +256,7 @@ def test_writers_accept_default_style_and_mesh_argument(sphere):
     from papertemplates.render import render_svgs
 
     fab, mesh_mm = sphere
-    bare = Fabrication(fab.model_name, fab.scale, fab.sheets)            # no size in extra
+    bare = Fabrication(fab.model_name, fab.scale, fab.sheets)            # no size given
     assert pdf_page_texts(render_pdf(bare, mesh_mm, None))[0]
     plain = render_svgs(bare, None)
     sized = render_svgs(bare, mesh_mm, RenderStyle())
@@ -273,7 +273,7 @@ def test_overview_honours_the_up_axis():
     sheet = FabSheet(0, 210, 297, (10, 10, 200, 287), (t,), (), (), (), ())
     for up, tall in (("z", True), ("y", False)):
         rec = RecordingBackend()
-        draw_assembly(Fabrication("post", 20.0, (sheet,), extra={"up": up}), mesh_mm, rec, RenderStyle())
+        draw_assembly(Fabrication("post", 20.0, (sheet,), up=up), mesh_mm, rec, RenderStyle())
         faces = [c[1] for c in rec.calls if c[0] == "polygon" and c[2] == FACE and len(c[1]) == 3]
         front = np.concatenate(faces[: len(faces) // 6 or 1])
         w, h = np.ptp(front, axis=0)

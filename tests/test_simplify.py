@@ -295,7 +295,7 @@ def test_fit_test_agrees_with_the_label_placer_of_a_real_fabrication():
     result = fabricate(m, prof)
     ok = faces_fit(result.mesh, prof.labels, seams=CORNERS)
     lost = np.zeros(m.n_faces, bool)
-    lost[[f for f, _ in result.details["dropped_labels"]["vertex"]]] = True
+    lost[[f for f, _ in result.stats.labels.dropped_vertex]] = True
     assert 0.05 < lost.mean() < 0.5                              # a size where the test has work to do
     assert np.mean(ok == ~lost) >= 0.98
 
@@ -375,7 +375,7 @@ def test_auto_picks_a_count_whose_faces_hold_their_labels():
     assert s.extent_name == "height" and s.extent == pytest.approx(200.0)
     assert s.percent(s.error.mean) < 1.0 and s.percent(s.error.max) < 5.0
     result = fabricate(m, prof)
-    d = result.details["dropped_labels"]
+    d = result.stats.labels.dropped_json()
     assert 1 - len(d["vertex"]) / (3 * m.n_faces) >= 0.95
     assert len(d["edge"]) <= 0.02 * len(result.roles.side_face)
 

@@ -113,9 +113,9 @@ def test_fab_of_the_cone_needs_no_split_with_the_optimizer_but_does_with_strateg
     sets = ["model.size=40mm", "unfold.time_budget=20", "labels.vertex=false"]
     opt = fabricate(mesh, load_profile("a4-print", sets))
     paper = fabricate(mesh, load_profile("a4-print", sets + ["unfold.strategy=1"]))
-    assert paper.details["split_templates"] >= 1
-    assert opt.details["split_templates"] == 0
-    assert opt.details["unfolded_templates"] == 2
+    assert paper.stats.split_templates >= 1
+    assert opt.stats.split_templates == 0
+    assert opt.stats.unfolded_templates == 2
     assert not opt.fabrication.tabless
 
 
@@ -142,7 +142,7 @@ def test_default_is_the_optimizer_and_strategy_1_is_the_paper_exactly():
     result = fabricate(mesh, profile)
     mm = scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source))
     paper = unfold(mm, unfolding_sheet(profile), UnfoldOptions(strategy=1))
-    assert result.details["unfolded_templates"] == len(paper.templates)
+    assert result.stats.unfolded_templates == len(paper.templates)
     assert "mode" not in result.net.settings
 
 

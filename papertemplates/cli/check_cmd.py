@@ -32,7 +32,7 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import NetError
     from ..mesh import load_mesh
     from ..unfold.check import net_problems
-    from ..unfold.net import net_from_dict
+    from ..unfold.net import file_vertex_problems, net_from_dict
 
     mesh = load_mesh(args.mesh)
     try:
@@ -68,14 +68,16 @@ def run(args: argparse.Namespace) -> int:
             raise NetError(f"{args.net}: scale {float(scale):.3g} makes the model {across:.3g} mm across, not "
                            f"between {MODEL_MM[0]:g} and {MODEL_MM[1]:g} mm: not a net papertemplates fab writes")
         mesh = scaled_mesh(mesh, float(scale))
-    problems = net_problems(mesh, net)
+    problems = net_problems(mesh, net) + file_vertex_problems(mesh, data, where=args.net)
     if problems:
         for p in problems:
             print(f"FAIL {p}")
         return 1
     unit = f" mm (scale {float(scale):.4g} mm per unit)" if scale is not None else ""
+    indexed = any(isinstance(t, dict) and "file_vertices" in t for t in data.get("templates", []))
     print(f"OK {args.net}: {len(net.templates)} templates, {net.metrics.sheets} sheets, "
-          f"boundary {net.metrics.boundary_length:.4f}{unit}; every invariant holds")
+          f"boundary {net.metrics.boundary_length:.4f}{unit}; every invariant holds"
+          + ("; its file vertex indices match the file" if indexed else ""))
     if isinstance(simplified, dict) and simplified.get("sha256"):
         same = _sha256(args.mesh) == simplified["sha256"]
         print(f"   {args.mesh} is {'the' if same else 'not byte for byte the'} simplified mesh the net names "

@@ -276,10 +276,10 @@ def _simplify(mesh, profile, stem: str):
 
 def _label_counts(result, labels) -> str:
     """Vertex labels and seam-id copies kept, of those the profile asks for."""
-    d = result.details.get("dropped_labels", {})
+    d = result.stats.labels
     parts = []
-    for on, what, total, lost in ((labels.vertex, "vertex", 3 * result.mesh.n_faces, d.get("vertex", ())),
-                                  (labels.edge, "seam ids", len(result.roles.side_face), d.get("edge", ()))):
+    for on, what, total, lost in ((labels.vertex, "vertex", 3 * result.mesh.n_faces, d.dropped_vertex),
+                                  (labels.edge, "seam ids", len(result.roles.side_face), d.dropped_edge)):
         if on and total:
             kept = total - len(lost)
             parts.append(f"{what} {kept}/{total} ({100.0 * kept / total:.1f} %)")

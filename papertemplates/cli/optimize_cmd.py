@@ -105,6 +105,8 @@ def run(args: argparse.Namespace) -> int:
           f"--iterations {','.join(str(k) for k in steps)} reproduces it)")
     print(f"  time             {dt:.1f} s")
     if args.json:
-        write_atomic(args.json, net.to_json())
+        from ..unfold.net import FileFaces
+
+        write_atomic(args.json, net.to_json(FileFaces.of(mesh)))
         print(f"  net written to {args.json}")
     return 0

@@ -61,7 +61,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {net.recovered_seeds} templates seeded from faces the paper's queue would have lost")
     print(f"  time             {dt:.2f} s")
     if args.json:
-        write_atomic(args.json, net.to_json())
+        from ..unfold.net import FileFaces
+
+        write_atomic(args.json, net.to_json(FileFaces.of(mesh)))
         print(f"  net written to {args.json}")
     return 0
 

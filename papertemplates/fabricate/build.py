@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -22,7 +22,8 @@ from ..unfold.metrics import compute_metrics
 from ..unfold.net import Net, Sheet, Template
 from .labels import (Options, choose, edge_options, place_template_numbers, tab_options, template_options,
                      vertex_options)
-from .model import FabSheet, FabTemplate, Fabrication, Fill, Stroke, Tab
+from .model import (FabSheet, FabStats, FabTemplate, Fabrication, Fill, LabelReport, LabelShare, Paper,
+                    Stroke, Tab, TemplatePlacement)
 from .outline import template_outline
 from .refine import build_order, merge_small, split_templates
 from .registration import registration_marks, sheet_origin
@@ -40,14 +41,15 @@ class FabResult:
     net : the net as placed on the paper (mm, paper coordinates, several templates per sheet)
     roles : folds and seams of the net
     notes : sentences for the user (dropped labels, ignored settings)
+    stats : counts, labels kept and dropped, placements (also ``fabrication.stats``)
     """
 
     fabrication: Fabrication
     mesh: Mesh
     net: Net
     roles: EdgeRoles
+    stats: FabStats
     notes: tuple[str, ...] = ()
-    details: dict = field(default_factory=dict)
     #: what the sliver removal did to the mesh before unfolding
     slivers: SliverReport | None = None
 
@@ -198,28 +200,29 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
     placed_net, placed_pts = _placed_net(net, mm, tabbed.templates, placements, profile, tol)
     dropped: dict[str, list] = {"vertex": [], "edge": [], "template": []}
     sheets = _sheets(mm, profile, tabbed, outlines, placements, placed_pts, dropped)
-    kept = label_counts(profile, mm, tabbed.roles, len(tabbed.templates), sheets, dropped)
-    notes.extend(_label_notes(profile, kept, dropped))
+    labels = label_report(profile, mm, tabbed.roles, len(tabbed.templates), sheets, dropped)
+    notes.extend(_label_notes(profile, labels))
     notes.extend(_tabless_notes(mm, profile, tabbed))
-    x0, y0, x1, y1 = profile.printable
-    extra = {
-        "profile": profile.name,
-        "paper": {"size": profile.paper.size, "width": profile.paper.width, "height": profile.paper.height,
-                  "printable": [x0, y0, x1, y1]},
-        "unfold_sheet": {"width": sheet.width, "height": sheet.height},
-        "split_templates": tabbed.n_split,
-        "merged_templates": tabbed.n_merged,
-        "unfolded_templates": len(net.templates),
-        "dropped_labels": dropped,
-        "labels_kept": kept,
-        "placements": [{"template": i, "sheet": p.sheet, "rotation": p.rotation, "offset": list(p.offset)}
-                       for i, p in enumerate(placements)],
-    }
+    stats = _stats(profile, sheet, len(net.templates), tabbed, labels, placements)
     # the file's look, mapped onto the faces as printed (after scaling and sliver removal)
     paint = paint_faces(mesh.look, mm.vertices, mm.faces, factor) if mesh.look is not None else None
+    size = np.ptp(np.asarray(mm.vertices, dtype=np.float64), axis=0)
     fab = Fabrication(model_name=mesh.name, scale=factor, sheets=tuple(sheets), tabless=tuple(tabbed.tabless),
-                      extra=extra, paint=paint)
-    return FabResult(fab, mm, placed_net, tabbed.roles, tuple(notes), extra, slivers)
+                      up=profile.model.up, size_mm=(float(size[0]), float(size[1]), float(size[2])), stats=stats,
+                      paint=paint)
+    return FabResult(fab, mm, placed_net, tabbed.roles, stats, tuple(notes), slivers)
+
+
+def _stats(profile: Profile, sheet: Sheet, n_unfolded: int, tabbed: TabbedTemplates, labels: LabelReport,
+           placements) -> FabStats:
+    """What the summary and the net JSON report besides the sheets."""
+    x0, y0, x1, y1 = profile.printable
+    paper = Paper(profile.paper.size, profile.paper.width, profile.paper.height, (x0, y0, x1, y1))
+    placed = tuple(TemplatePlacement(i, p.sheet, p.rotation, (p.offset[0], p.offset[1]))
+                   for i, p in enumerate(placements))
+    return FabStats(profile=profile.name, paper=paper, unfold_sheet=(sheet.width, sheet.height),
+                    unfolded_templates=n_unfolded, split_templates=tabbed.n_split, merged_templates=tabbed.n_merged,
+                    labels=labels, placements=placed)
 
 
 def _clean_mesh(mm: Mesh, profile: Profile, notes: list[str]) -> tuple[Mesh, SliverReport]:
@@ -571,52 +574,48 @@ def _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_plac
     return labels
 
 
-def _share(kept: int, total: int) -> dict:
-    return {"kept": kept, "total": total, "dropped": total - kept,
-            "kept_percent": round(100.0 * kept / total, 2) if total else 100.0,
-            "dropped_percent": round(100.0 * (total - kept) / total, 2) if total else 0.0}
-
-
-def label_counts(profile, mm, roles, n_templates: int, sheets, dropped) -> dict:
-    """Labels kept and dropped, of those the profile asks for, as counts and percentages: vertex
-    labels (three per face), seam-id copies (one per seam side), template numbers, and seams
-    whose id is printed on every side (``seams_on_both_sides``)."""
+def label_report(profile, mm, roles, n_templates: int, sheets, dropped) -> LabelReport:
+    """Labels kept and dropped, of those the profile asks for: vertex labels (three per face),
+    seam-id copies (one per seam side), template numbers, and seams whose id is printed on every
+    side (``seams_on_both_sides``). `dropped` : the lists :func:`_sheet_labels` filled."""
     cfg = profile.labels
-    out = {}
+    vertex = edge = both = template = None
     if cfg.vertex:
-        out["vertex"] = _share(3 * mm.n_faces - len(dropped["vertex"]), 3 * mm.n_faces)
+        vertex = LabelShare(3 * mm.n_faces - len(dropped["vertex"]), 3 * mm.n_faces)
     if cfg.edge:
         n_sides = len(roles.side_face)
-        out["edge"] = _share(n_sides - len(dropped["edge"]), n_sides)
+        edge = LabelShare(n_sides - len(dropped["edge"]), n_sides)
         sides = np.bincount(roles.side_seam, minlength=len(roles.seam_edge) + 1)[1:]
         printed = np.zeros(len(roles.seam_edge) + 1, np.int64)
         for s in sheets:
             for lab in s.labels:
                 if lab.role == "edge":
                     printed[lab.ref] += 1
-        out["seams_on_both_sides"] = _share(int(np.sum(printed[1:] >= sides)), len(roles.seam_edge))
+        both = LabelShare(int(np.sum(printed[1:] >= sides)), len(roles.seam_edge))
     if cfg.template:
-        out["template"] = _share(n_templates - len(dropped["template"]), n_templates)
-    return out
+        template = LabelShare(n_templates - len(dropped["template"]), n_templates)
+    return LabelReport(dropped_vertex=tuple((int(f), int(c)) for f, c in dropped["vertex"]),
+                       dropped_edge=tuple((int(s), int(f)) for s, f in dropped["edge"]),
+                       dropped_template=tuple(int(t) for t in dropped["template"]),
+                       vertex=vertex, edge=edge, seams_on_both_sides=both, template=template)
 
 
-def _label_notes(profile, kept: dict, dropped) -> list[str]:
+def _label_notes(profile, labels: LabelReport) -> list[str]:
     """What the summary says about labels that did not fit, with their share."""
     notes = []
     size = f"{profile.labels.min_size:g} mm"
-    v = kept.get("vertex")
-    if v and v["dropped"]:
-        faces = len({f for f, _ in dropped["vertex"]})
-        notes.append(f"{v['dropped']} of {v['total']} vertex labels ({v['dropped_percent']:.1f} %) on {faces} faces "
-                     f"dropped: those corners have no room for {size} labels ({v['kept_percent']:.1f} % kept)")
-    e = kept.get("edge")
-    if e and e["dropped"]:
-        both = kept["seams_on_both_sides"]
-        notes.append(f"{e['dropped']} of {e['total']} seam-id copies ({e['dropped_percent']:.1f} %) dropped where a "
-                     f"face or tab had no room for a {size} id; {both['dropped']} of {both['total']} seams show "
-                     f"their id on one side only ({both['kept_percent']:.1f} % on both)")
-    t = kept.get("template")
-    if t and t["dropped"]:
-        notes.append(f"{t['dropped']} of {t['total']} template numbers dropped: no face of those templates holds "
+    v = labels.vertex
+    if v and v.dropped:
+        faces = len({f for f, _ in labels.dropped_vertex})
+        notes.append(f"{v.dropped} of {v.total} vertex labels ({v.dropped_percent:.1f} %) on {faces} faces "
+                     f"dropped: those corners have no room for {size} labels ({v.kept_percent:.1f} % kept)")
+    e, both = labels.edge, labels.seams_on_both_sides
+    if e and e.dropped and both is not None:
+        notes.append(f"{e.dropped} of {e.total} seam-id copies ({e.dropped_percent:.1f} %) dropped where a "
+                     f"face or tab had no room for a {size} id; {both.dropped} of {both.total} seams show "
+                     f"their id on one side only ({both.kept_percent:.1f} % on both)")
+    t = labels.template
+    if t and t.dropped:
+        notes.append(f"{t.dropped} of {t.total} template numbers dropped: no face of those templates holds "
                      f"a {size} number")
     return notes

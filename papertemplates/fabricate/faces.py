@@ -112,8 +112,7 @@ class Simplified:
 
 def dropped_count(result: FabResult) -> int:
     """Labels the fabrication could not place (vertex labels, seam ids, template numbers)."""
-    d = result.details.get("dropped_labels", {})
-    return sum(len(d.get(k, ())) for k in ("vertex", "edge", "template"))
+    return result.stats.labels.n_dropped
 
 
 def _mm(mesh: Mesh, profile: Profile) -> Mesh:

@@ -7,10 +7,11 @@ nothing else of the earlier stages.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ConfigError
 from ..look import FacePaint
 
 
@@ -187,6 +188,130 @@ class FabSheet:
     origin: SheetOrigin | None = None
 
 
+@dataclass(frozen=True)
+class Paper:
+    """The paper the sheets were laid out on: ``size`` as the profile names it ('A4', '300x200mm'),
+    width and height mm, printable (x0, y0, x1, y1) mm inside the margins."""
+
+    size: str
+    width: float
+    height: float
+    printable: tuple[float, float, float, float]
+
+    def to_json(self) -> dict:
+        return {"size": self.size, "width": self.width, "height": self.height, "printable": list(self.printable)}
+
+
+@dataclass(frozen=True)
+class TemplatePlacement:
+    """Where template ``template`` went: its sheet (0-based), its turn (radians) and its offset
+    (x, y) mm on the paper."""
+
+    template: int
+    sheet: int
+    rotation: float
+    offset: tuple[float, float]
+
+    def to_json(self) -> dict:
+        """The ``templates[k].placement`` entry (the template is the list position)."""
+        return {"sheet": self.sheet, "rotation": self.rotation, "offset": list(self.offset)}
+
+
+@dataclass(frozen=True)
+class LabelShare:
+    """Of ``total`` labels of one kind the profile asks for, ``kept`` were printed."""
+
+    kept: int
+    total: int
+
+    @property
+    def dropped(self) -> int:
+        return self.total - self.kept
+
+    @property
+    def kept_percent(self) -> float:
+        return round(100.0 * self.kept / self.total, 2) if self.total else 100.0
+
+    @property
+    def dropped_percent(self) -> float:
+        return round(100.0 * self.dropped / self.total, 2) if self.total else 0.0
+
+    def to_json(self) -> dict:
+        return {"kept": self.kept, "total": self.total, "dropped": self.dropped,
+                "kept_percent": self.kept_percent, "dropped_percent": self.dropped_percent}
+
+
+@dataclass(frozen=True)
+class LabelReport:
+    """The labels that did not fit, and the shares kept of each kind the profile asks for.
+
+    dropped_vertex : (face, corner) of each vertex label left out
+    dropped_edge : (seam id, face) of each seam-id copy left out
+    dropped_template : templates whose number found no room
+    vertex, edge, template : kept / total of each kind; None when the profile does not print it
+    seams_on_both_sides : seams whose id is printed on every side (None without seam ids)
+    """
+
+    dropped_vertex: tuple[tuple[int, int], ...] = ()
+    dropped_edge: tuple[tuple[int, int], ...] = ()
+    dropped_template: tuple[int, ...] = ()
+    vertex: LabelShare | None = None
+    edge: LabelShare | None = None
+    seams_on_both_sides: LabelShare | None = None
+    template: LabelShare | None = None
+
+    @property
+    def n_dropped(self) -> int:
+        """Labels left out, all kinds together."""
+        return len(self.dropped_vertex) + len(self.dropped_edge) + len(self.dropped_template)
+
+    def dropped_json(self) -> dict:
+        """The net JSON's ``dropped_labels``."""
+        return {"vertex": [list(v) for v in self.dropped_vertex], "edge": [list(e) for e in self.dropped_edge],
+                "template": list(self.dropped_template)}
+
+    def kept_json(self) -> dict:
+        """The net JSON's ``labels_kept``: one entry per kind the profile prints."""
+        kinds = (("vertex", self.vertex), ("edge", self.edge), ("seams_on_both_sides", self.seams_on_both_sides),
+                 ("template", self.template))
+        return {name: share.to_json() for name, share in kinds if share is not None}
+
+
+@dataclass(frozen=True)
+class FabStats:
+    """How the fabrication went, for the summary and the net JSON.
+
+    profile : the profile's name
+    paper : the paper laid out on
+    unfold_sheet : (width, height) mm the unfolder fitted templates into (printable area less tabs)
+    unfolded_templates : templates the unfolder made
+    split_templates, merged_templates : templates split to make room for tabs, and small ones merged
+    labels : labels kept and dropped
+    placements : one per template, in build order
+    """
+
+    profile: str
+    paper: Paper
+    unfold_sheet: tuple[float, float]
+    unfolded_templates: int
+    split_templates: int
+    merged_templates: int
+    labels: LabelReport
+    placements: tuple[TemplatePlacement, ...]
+
+    def to_json(self) -> dict:
+        """The net JSON's top-level keys from these (placements go into each template)."""
+        return {"profile": self.profile, "paper": self.paper.to_json(),
+                "unfold_sheet": {"width": self.unfold_sheet[0], "height": self.unfold_sheet[1]},
+                "split_templates": self.split_templates, "merged_templates": self.merged_templates,
+                "unfolded_templates": self.unfolded_templates, "dropped_labels": self.labels.dropped_json(),
+                "labels_kept": self.labels.kept_json()}
+
+
+#: the model axes the profile's ``model.up`` may name
+UP_AXES = ("x", "y", "z")
+
+
 @dataclass(frozen=True, eq=False)
 class Fabrication:
     """The fabricated model: all sheets plus what the assembly pages need."""
@@ -197,6 +322,16 @@ class Fabrication:
     sheets: tuple[FabSheet, ...]
     #: seams without a tab (no room on either side)
     tabless: tuple[int, ...] = ()
-    extra: dict = field(default_factory=dict)
+    #: the model axis that points up on the finished model (profile ``model.up``): the assembly
+    #: views stand the model on it
+    up: str = "y"
+    #: (x, y, z) extents of the finished model in mm, for the sheet headers (None: not said)
+    size_mm: tuple[float, float, float] | None = None
+    #: how the fabrication went (None for sheets not made by :func:`fabricate`)
+    stats: FabStats | None = None
     #: what each face of the printed mesh shows (texture, colours), None to print lines only
     paint: FacePaint | None = None
+
+    def __post_init__(self) -> None:
+        if self.up not in UP_AXES:
+            raise ConfigError(f"model.up: {self.up!r} is not one of {', '.join(UP_AXES)}")

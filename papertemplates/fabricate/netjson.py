@@ -2,7 +2,8 @@
 tabs, folds, seams, labels, sheet placement, tab-less seams and the scale.
 
 Keys of the unfolder's net keep their meaning (``papertemplates check`` reads
-them; its mesh must be scaled by ``scale``); everything else is added. When the mesh
+them; its mesh must be scaled by ``scale``); everything else is added. Each template's
+``file_vertices`` give the file's vertex index of each of its points (see docs/fabrication.md). When the mesh
 was simplified first (``model.faces``), ``simplified`` names the OBJ the net was made
 from: that is the mesh to check it against.
 """
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..unfold.net import FileFaces
 from .build import FabResult
 from .faces import Simplified
 
@@ -67,11 +69,15 @@ def fabrication_to_dict(result: FabResult, simplified: SimplifiedFile | None = N
                         unfolded: UnfoldedMeshFile | None = None) -> dict:
     """The net JSON as a dict; `simplified`: the OBJ the net was made from, when it was simplified."""
     fab, mm, net, roles = result.fabrication, result.mesh, result.net, result.roles
-    data = net.to_dict()
+    # the file the net checks against: the mesh's own file, or the OBJ written beside the net
+    # (simplified or slivers removed), whose vertices and faces are the fabricated mesh's
+    written = simplified is not None or unfolded is not None
+    data = net.to_dict(FileFaces.own(mm) if written else FileFaces.of(mm))
     data["units"] = "mm"
     data["scale"] = fab.scale
-    data.update({k: v for k, v in fab.extra.items() if k != "placements"})
-    placements = {p["template"]: p for p in fab.extra.get("placements", [])}
+    stats = result.stats
+    data.update(stats.to_json())
+    placements = {p.template: p for p in stats.placements}
     template_sheet = {}
     for s in fab.sheets:
         for t in s.templates:
@@ -81,7 +87,7 @@ def fabrication_to_dict(result: FabResult, simplified: SimplifiedFile | None = N
             d["attaches_to"] = [{"template": a, "seams": list(seams)} for a, seams in t.attaches_to]
             p = placements.get(t.index)
             if p is not None:
-                d["placement"] = {"sheet": p["sheet"], "rotation": p["rotation"], "offset": p["offset"]}
+                d["placement"] = p.to_json()
     tabs = []
     for s in fab.sheets:
         for tab in s.tabs:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..devices import Device
-from ..drawing import CUT, FLAT, MOUNTAIN, TAB_HINGE, VALLEY, FillStyle, LineStyle
+from ..drawing import CUT, FLAT, MOUNTAIN, TAB_HINGE, VALLEY, Batches, FillStyle, LineStyle
 from ..errors import PapertemplatesError
 from ..tolerance import TOL
 
@@ -116,7 +116,7 @@ def points_in_polygon(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     return np.count_nonzero(crosses & (px < xint), axis=1) % 2 == 1
 
 
-class PlotBackend:
+class PlotBackend(Batches):
     """Collects the cut and score paths of one page (a :class:`~papertemplates.drawing.Backend`).
 
     Text and fills are ignored; CUT strokes are cut, fold strokes scored,

@@ -2,7 +2,7 @@
 
 The first page has the steps in words and an overview drawing: six orthographic
 views of the model (front, back, left, right, top, bottom; the up axis is
-``Fabrication.extra['up']``, 'x', 'y' (default) or 'z') with each
+``Fabrication.up``, the profile's ``model.up``: 'x', 'y' (default) or 'z') with each
 template's faces in its own tint (or, for a textured or coloured model, in the
 model's own colours) and its number on it. The build-order table
 follows (for each template: its sheet, its faces, and which earlier templates it
@@ -58,7 +58,7 @@ VIEWS = {
     "top": view_rotation(0, 90),
     "bottom": view_rotation(0, -90),
 }
-#: rotation taking the model's up axis (Fabrication.extra['up'], default 'y') to +y
+#: rotation taking the model's up axis (Fabrication.up, default 'y') to +y
 UP = {
     "y": ((1, 0, 0), (0, 1, 0), (0, 0, 1)),
     "z": ((1, 0, 0), (0, 0, 1), (0, -1, 0)),
@@ -347,23 +347,14 @@ def draw_views(backend: Backend, style: RenderStyle, mesh: Mesh, ftemp: np.ndarr
             labels_done[t] = True
 
 
-def _fill_faces(backend, tri, rgb):
-    """Filled faces in the order given; one batch when the backend offers it."""
-    if hasattr(backend, "triangles"):
-        backend.triangles(tri, rgb, FACE)
-        return
-    for t, c in zip(tri, rgb):
-        col = tuple(float(v) for v in c)
-        backend.polygon(t, FACE, FillStyle(rgb=col), LineStyle(width=0.05, rgb=col))
+def _fill_faces(backend: Backend, tri: np.ndarray, rgb: np.ndarray) -> None:
+    """Filled faces in the order given. tri : (m, 3, 2) float64 mm; rgb : (m, 3) float64"""
+    backend.triangles(tri, rgb, FACE)
 
 
-def _lines(backend, seg, style):
-    """Straight segments (m, 2, 2) in one style; one batch when the backend offers it."""
-    if hasattr(backend, "segments"):
-        backend.segments(seg, LINE, style)
-        return
-    for s in seg:
-        backend.polyline(s, False, LINE, style)
+def _lines(backend: Backend, seg: np.ndarray, style: LineStyle) -> None:
+    """Straight segments in one style. seg : (m, 2, 2) float64 mm"""
+    backend.segments(seg, LINE, style)
 
 
 def _number(backend, style, text, x, y, r):
@@ -396,6 +387,13 @@ def _pair_boxes(mesh: Mesh, names, x0, y0, w, h):
     return [(n, x0, y0 + i * h / 2, w - 2, h / 2 - 2) for i, n in enumerate(names)]
 
 
+def _stood_up(mesh_mm: Mesh, up: str) -> Mesh:
+    """`mesh_mm` turned so that its axis `up` ('x', 'y' or 'z') points along +y, the views' up."""
+    if up == "y":
+        return mesh_mm
+    return replace(mesh_mm, vertices=np.asarray(mesh_mm.vertices) @ np.array(UP[up], dtype=np.float64).T)
+
+
 def draw_assembly(fab: Fabrication, mesh_mm: Mesh, backend: Backend, style: RenderStyle) -> int:
     """Draw the assembly pages into `backend`; returns how many pages were drawn.
 
@@ -404,9 +402,7 @@ def draw_assembly(fab: Fabrication, mesh_mm: Mesh, backend: Backend, style: Rend
     page = _page_of(fab)
     width = page.x1 - page.x0
     pitch = TEXT_CAP * LINE_GAP
-    up = str(fab.extra.get("up", "y")).lower() if isinstance(fab.extra, dict) else "y"
-    if up in UP and up != "y":
-        mesh_mm = replace(mesh_mm, vertices=np.asarray(mesh_mm.vertices) @ np.array(UP[up], dtype=np.float64).T)
+    mesh_mm = _stood_up(mesh_mm, fab.up)
     n_templates = sum(len(sh.templates) for sh in fab.sheets)
     n_cols = 2 if n_templates > TWO_COLUMNS else 1
     col_w = (width - COLUMN_GAP * (n_cols - 1)) / n_cols

@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..drawing import CUT, FLAT, LINE, MOUNTAIN, TAB_HINGE, VALLEY, FillStyle, LineStyle
+from ..drawing import CUT, FLAT, LINE, MOUNTAIN, TAB_HINGE, VALLEY, Batches, FillStyle, LineStyle
 from ..fabricate.model import Fabrication, FabSheet
 from ..plot.paths import draw_sheet as draw_cut_sheet
 from .frontend import draw_label
@@ -53,7 +53,7 @@ if TYPE_CHECKING:
 DEFAULT_FOLDS = {MOUNTAIN: "score", VALLEY: "score", FLAT: "skip"}
 
 
-class DxfBackend:
+class DxfBackend(Batches):
     """One sheet as one DXF document (a :class:`~papertemplates.drawing.Backend`).
 
     folds : fold role -> 'score' | 'perforate' | 'cut' | 'skip' (a role not given is skipped)
@@ -154,7 +154,7 @@ def _fixed_metadata() -> Iterator[None]:
         ezdxf.options.write_fixed_meta_data_for_testing = old
 
 
-class _Primitives:
+class _Primitives(Batches):
     """Hands a walk's primitives to a backend and keeps its page calls out (the page is the caller's)."""
 
     def __init__(self, backend):

@@ -7,14 +7,15 @@ from dataclasses import replace
 import numpy as np
 
 from ..fabricate.model import Fabrication
+from ..mesh import Mesh
 
 SEP = " \u00b7 "   # middle dot: in every standard PDF font's encoding
 
 
 def model_size_text(fab: Fabrication) -> str:
-    """'about 60 x 60 x 60 mm' from ``fab.extra['size_mm']`` (x, y, z extents), or ''."""
-    size = fab.extra.get("size_mm") if isinstance(fab.extra, dict) else None
-    if size is None or len(size) != 3:
+    """'about 60 x 60 x 60 mm' from ``fab.size_mm`` (x, y, z extents), or ''."""
+    size = fab.size_mm
+    if size is None:
         return ""
     return "about " + " x ".join(f"{float(v):.0f}" for v in size) + " mm"
 
@@ -33,9 +34,9 @@ def sheet_header(fab: Fabrication, k: int) -> str:
     return SEP.join(parts)
 
 
-def with_model_size(fab: Fabrication, mesh_mm) -> Fabrication:
-    """`fab` with ``extra['size_mm']`` (x, y, z extents of `mesh_mm`) filled in when missing."""
-    if mesh_mm is None or (isinstance(fab.extra, dict) and "size_mm" in fab.extra):
+def with_model_size(fab: Fabrication, mesh_mm: Mesh | None) -> Fabrication:
+    """`fab` with ``size_mm`` (x, y, z extents of `mesh_mm`) filled in when missing."""
+    if mesh_mm is None or fab.size_mm is not None:
         return fab
-    size = [float(v) for v in np.ptp(np.asarray(mesh_mm.vertices, dtype=np.float64), axis=0)]
-    return replace(fab, extra={**(fab.extra or {}), "size_mm": size})
+    size = np.ptp(np.asarray(mesh_mm.vertices, dtype=np.float64), axis=0)
+    return replace(fab, size_mm=(float(size[0]), float(size[1]), float(size[2])))

@@ -182,7 +182,7 @@ class PdfBackend:
         """Many filled triangles, drawn in the order given, each filled and edged in its own colour
         (the edge closes the hairline cracks viewers show between abutting fills).
 
-        An optional fast path beside the Backend protocol, for the overview drawings.
+        One batch: the overview drawings' thousands of faces.
 
         tri : (m, 3, 2) float64 mm; rgb : (m, 3) float64 in [0, 1]
         """
@@ -197,7 +197,7 @@ class PdfBackend:
         self._emit(f"q [] 0 d 1 j {0.05 * mm:.3f} w\n{body}\nQ")
 
     def segments(self, seg: np.ndarray, role: str, style: LineStyle) -> None:
-        """Many straight segments in one style (optional fast path). seg : (m, 2, 2) float64 mm"""
+        """Many straight segments in one style, in one batch. seg : (m, 2, 2) float64 mm"""
         seg = np.asarray(seg, dtype=np.float64)
         if len(seg) == 0 or not style.visible:
             return

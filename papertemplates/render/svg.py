@@ -22,7 +22,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
-from ..drawing import CUT, FOLD_ROLES, MOUNTAIN, VALLEY, FillStyle, LineStyle
+from ..drawing import CUT, FOLD_ROLES, MOUNTAIN, VALLEY, Batches, FillStyle, LineStyle
 from ..fabricate.model import Fabrication
 from ..mesh import Mesh
 from .frontend import draw_sheet, sheet_paints
@@ -62,7 +62,7 @@ def _stroke_attrs(ls: LineStyle) -> str:
     return a
 
 
-class SvgBackend:
+class SvgBackend(Batches):
     """Collects one page into three layers. One page per backend: a second begin_page is an error."""
 
     def __init__(self, style: RenderStyle, scored=SCORED):

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import NetError, SheetError
+from ..mesh import Mesh
 
 NET_FORMAT = "papertemplates-net"
 NET_VERSION = 1
@@ -123,8 +124,10 @@ class Net:
             out[t.faces] = t.sheet
         return out
 
-    def to_dict(self) -> dict:
-        return {
+    def to_dict(self, file: FileFaces | None = None) -> dict:
+        """The JSON form; with `file`, each template also gets ``file_vertices`` (the file's vertex
+        index of each point) and ``mesh.flipped`` lists the faces whose winding was reversed."""
+        data = {
             "format": NET_FORMAT,
             "version": NET_VERSION,
             "mesh": {"name": self.mesh_name, "faces": self.n_faces},
@@ -151,9 +154,75 @@ class Net:
                 "recovered_seeds": self.recovered_seeds,
             },
         }
+        if file is not None:
+            data["mesh"]["flipped"] = np.nonzero(file.flipped)[0].tolist()
+            for d, t in zip(data["templates"], self.templates):
+                d["file_vertices"] = file.faces[t.faces].tolist()
+        return data
 
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), separators=(",", ":"))
+    def to_json(self, file: FileFaces | None = None) -> str:
+        return json.dumps(self.to_dict(file), separators=(",", ":"))
+
+
+@dataclass(frozen=True, eq=False)
+class FileFaces:
+    """Each face's vertices as numbered in the mesh file, in the order the net's points run.
+
+    faces : (f, 3) int64, ``faces[f, j]`` the file's (0-based) vertex at point j of face f
+    flipped : (f,) bool, faces whose points run against the file's face line (winding reversed)
+    """
+
+    faces: np.ndarray
+    flipped: np.ndarray
+
+    @classmethod
+    def of(cls, mesh: Mesh) -> FileFaces:
+        """The file's numbering as `mesh` keeps it (its own faces when it was built from arrays
+        without one)."""
+        faces = mesh.file_faces if mesh.file_faces is not None else mesh.faces
+        flipped = mesh.flipped if mesh.flipped is not None else np.zeros(mesh.n_faces, dtype=bool)
+        return cls(np.asarray(faces, dtype=np.int64), np.asarray(flipped, dtype=bool))
+
+    @classmethod
+    def own(cls, mesh: Mesh) -> FileFaces:
+        """`mesh`'s own faces: for a mesh written to a file of its own (vertices and faces in
+        order), whose winding is then the file's."""
+        return cls(np.asarray(mesh.faces, dtype=np.int64), np.zeros(mesh.n_faces, dtype=bool))
+
+
+def file_vertex_problems(mesh: Mesh, data: dict, where: str = "net", limit: int = 20) -> list[str]:
+    """What is wrong with a net JSON's ``file_vertices`` and ``mesh.flipped`` against `mesh`
+    (the file it checks against); [] when they match or the net has none."""
+    file = FileFaces.of(mesh)
+    problems: list[str] = []
+    for i, t in enumerate(data.get("templates", [])):
+        if not isinstance(t, dict) or "file_vertices" not in t:
+            continue
+        faces = _indices(t.get("faces"), f"{where}: templates[{i}].faces")
+        given = t["file_vertices"]
+        if not (isinstance(given, list) and len(given) == len(faces)
+                and all(isinstance(r, list) and len(r) == 3 for r in given)):
+            problems.append(f"{where}: templates[{i}].file_vertices: expected {len(faces)} rows of 3 vertex "
+                            f"indices (one row per face), got {str(given)[:60]}")
+            continue
+        rows = _indices([v for r in given for v in r], f"{where}: templates[{i}].file_vertices").reshape(-1, 3)
+        if len(faces) and (faces.min() < 0 or faces.max() >= mesh.n_faces):
+            continue                                  # net_problems names the bad face
+        bad = np.nonzero((rows != file.faces[faces]).any(axis=1))[0]
+        for k in bad[: max(0, limit - len(problems))].tolist():
+            f = int(faces[k])
+            problems.append(f"{where}: templates[{i}].file_vertices: face {f} lists file vertices "
+                            f"{rows[k].tolist()}, but its points run over file vertices "
+                            f"{file.faces[f].tolist()}: the net was not made from this file")
+    flipped = data.get("mesh", {}).get("flipped") if isinstance(data.get("mesh"), dict) else None
+    if flipped is not None:
+        got = set(_indices(flipped, f"{where}: mesh.flipped").tolist())
+        want = set(np.nonzero(file.flipped)[0].tolist())
+        if got != want:
+            diff = sorted(got ^ want)
+            problems.append(f"{where}: mesh.flipped: faces {diff[:12]} differ from the faces this file has "
+                            f"wound against the rest ({len(want)} faces)")
+    return problems[:limit]
 
 
 def _indices(values, where: str) -> np.ndarray:
