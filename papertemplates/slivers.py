@@ -84,7 +84,7 @@ class _Topo:
                 del self.edge[(f[k], f[(k + 1) % 3])]
             self.around[f[k]].discard(i)
 
-    def set(self, i, f):
+    def put(self, i, f):
         self._unlink(i)
         self.faces[i] = f
         self._link(i, f)
@@ -95,7 +95,7 @@ class _Topo:
 
     def ring(self, a: int) -> set[int]:
         """Vertices joined to `a` by an edge."""
-        out = set()
+        out: set[int] = set()
         for i in self.around[a]:
             out.update(self.faces[i])
         out.discard(a)
@@ -129,7 +129,7 @@ def _merge(t: _Topo, v: np.ndarray, a: int, b: int) -> bool:
     t.kill(fa)
     t.kill(fb)
     for i in list(t.around[b]):
-        t.set(i, tuple(a if x == b else x for x in t.faces[i]))
+        t.put(i, tuple(a if x == b else x for x in t.faces[i]))
     return True
 
 
@@ -153,8 +153,8 @@ def _flip(t: _Topo, v: np.ndarray, i: int, k: int) -> bool:
     _, h_new = _heights(v, np.array([n1, n2]))
     if h_new.min() <= h_old.min():
         return False
-    t.set(i, n1)
-    t.set(j, n2)
+    t.put(i, n1)
+    t.put(j, n2)
     return True
 
 

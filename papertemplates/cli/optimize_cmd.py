@@ -49,19 +49,18 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.budget) and 0 < args.budget <= MAX_BUDGET):
         # nan compares false with everything: a budget of nan would never run out
         raise UnfoldError(f"--budget must be a number of seconds between 0 and {MAX_BUDGET:g}, got {args.budget:g}")
-    iterations = None
+    iterations: int | list[int] | None = None
     if args.iterations is not None:
         try:
-            iterations = [int(x) for x in str(args.iterations).split(",") if x.strip()]
+            counts = [int(x) for x in str(args.iterations).split(",") if x.strip()]
         except ValueError:
             raise UnfoldError(f"--iterations: expected N or N,N,... (steps per worker), "
                               f"got {args.iterations!r}") from None
-        if not iterations or min(iterations) < 1 or max(iterations) > 10**9 or len(iterations) > 64:
+        if not counts or min(counts) < 1 or max(counts) > 10**9 or len(counts) > 64:
             raise UnfoldError(f"--iterations: 1 to 64 step counts from 1 to 1e9, got {args.iterations}")
-        if len(iterations) == 1:
-            iterations = iterations[0]
-        elif args.workers is None:
-            args.workers = len(iterations)
+        iterations = counts[0] if len(counts) == 1 else counts
+        if len(counts) > 1 and args.workers is None:
+            args.workers = len(counts)
     if args.workers is not None and not 1 <= args.workers <= 64:
         raise UnfoldError(f"--workers must be between 1 and 64, got {args.workers}")
     from .progress import Stages

@@ -335,6 +335,8 @@ class _PacketPort(SerialBase):
 
     _rx: bytearray
     _gone: str = ""
+    #: pyserial's SerialBase sets it in __init__ without a type
+    is_open: bool
 
     def _recv(self, wait: float) -> bytes:
         raise NotImplementedError

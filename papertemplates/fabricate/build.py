@@ -99,9 +99,10 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
         # one template per sheet: the fabrication lays out templates with their tabs itself
         steps = _fixed_steps()
         try:
+            # fixed steps run on one worker (a fixed net); else the optimizer's own choice of workers
             net = optimize(mesh, sheet, budget_s=u.time_budget, seed=u.seed, pack=False, tabs=room,
-                           progress=progress, patience=PATIENCE,
-                           **({"iterations": steps, "workers": 1} if steps is not None else {}))
+                           progress=progress, patience=PATIENCE, iterations=steps,
+                           workers=1 if steps is not None else None)
         except SheetError as exc:
             if not str(exc).startswith("internal:"):
                 raise
@@ -117,20 +118,15 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
         return replace(net, templates=tuple(build_order(mesh, list(net.templates))))
     if u.strategy in (1, 2, "optimize"):
         # strategy: optimize with no time: the paper's strategy 1
-        strategy = 1 if u.strategy == "optimize" else u.strategy
+        strategy = u.strategy if isinstance(u.strategy, int) else 1
         return unfold(mesh, sheet, UnfoldOptions(strategy=strategy, start=u.start, angles=u.angles,
                                                  n_angles=u.n_angles))
     n = mesh.n_faces
     starts = sorted({(i * n) // u.starts for i in range(u.starts)} | {u.start % n})
-    best = None
-    for s in starts:
-        for strategy in (1, 2):
-            net = unfold(mesh, sheet, UnfoldOptions(strategy=strategy, start=s, angles=u.angles,
-                                                    n_angles=u.n_angles))
-            key = (net.metrics.sheets, net.metrics.boundary_length)
-            if best is None or key < best[0]:
-                best = (key, net)
-    return best[1]
+    nets = [unfold(mesh, sheet, UnfoldOptions(strategy=strategy, start=s, angles=u.angles, n_angles=u.n_angles))
+            for s in starts for strategy in (1, 2)]
+    # fewest sheets, then the shortest cut; the first such on a tie
+    return min(nets, key=lambda net: (net.metrics.sheets, net.metrics.boundary_length))
 
 
 #: how often templates are split to open slits for tabs (each round re-places every tab)
@@ -375,7 +371,7 @@ def _placements(outlines, profile: Profile) -> list:
     first: dict[int, int] = {}
     for i, p in enumerate(placements):
         first.setdefault(p.sheet, i)
-    renum = {old: new for new, old in enumerate(sorted(first, key=first.get))}
+    renum = {old: new for new, old in enumerate(sorted(first, key=lambda s: first[s]))}
     return [replace(p, sheet=renum[p.sheet]) for p in placements]
 
 
@@ -460,9 +456,9 @@ def _sheets(mm: Mesh, profile: Profile, tabbed: TabbedTemplates, outlines, place
             att = tuple((b, tuple(sorted(seams))) for b, seams in sorted(attaches[i].items()))
             fab_templates.append(FabTemplate(i, local[i].faces.copy(), placed_pts[local[i].faces],
                                              _transform(o.outer, pl.rotation, pl.offset), att))
-        for k in np.nonzero(folds.sheet == si)[0]:
-            strokes.append(Stroke(folds.seg[k], False, str(folds.role[k]), edge=int(folds.edge[k]),
-                                  angle=float(folds.deg[k])))
+        for j in np.nonzero(folds.sheet == si)[0].tolist():
+            strokes.append(Stroke(folds.seg[j], False, str(folds.role[j]), edge=int(folds.edge[j]),
+                                  angle=float(folds.deg[j])))
         on_sheet = [k for k, t in enumerate(tabs) if placements[t.template].sheet == si]
         for k in on_sheet:
             t = tabs[k]

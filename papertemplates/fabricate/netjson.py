@@ -118,9 +118,9 @@ def fabrication_to_dict(result: FabResult, simplified: SimplifiedFile | None = N
         "templates": [t.index for t in s.templates],
         "registration": s.registration.to_json() if s.registration is not None else None,
         "origin": s.origin.to_json() if s.origin is not None else None,
-        "labels": [{"text": l.text, "x": round(l.x, 4), "y": round(l.y, 4), "size": round(l.size, 4),
-                    "angle": round(l.angle, 3), "role": l.role, "ambiguous": l.ambiguous,
-                    "face": l.face, "ref": l.ref} for l in s.labels],
+        "labels": [{"text": lab.text, "x": round(lab.x, 4), "y": round(lab.y, 4), "size": round(lab.size, 4),
+                    "angle": round(lab.angle, 3), "role": lab.role, "ambiguous": lab.ambiguous,
+                    "face": lab.face, "ref": lab.ref} for lab in s.labels],
         "cuts": [{"points": _r(st.points), "closed": st.closed, "edge": st.edge}
                  for st in s.strokes if st.role == "cut"],
     } for s in fab.sheets]

@@ -45,7 +45,7 @@ class Progress:
 
 
 def optimize(mesh: Mesh, sheet: Sheet, budget_s: float = 60.0, seed: int = 0, objective: str = "balanced",
-             progress=None, stop=None, iterations: int | None = None, pack: bool = True,
+             progress=None, stop=None, iterations: int | list[int] | None = None, pack: bool = True,
              gap: float | None = None, workers: int | None = None, tabs: TabRoom | None = None,
              patience: int | None = None) -> Net:
     """Search for a better net of `mesh` on `sheet` within `budget_s` seconds.

@@ -7,7 +7,8 @@
   ``J``, ``!``, ``FX f`` force, ``FC p`` blade offset, and the registration sequence ``TB99``,
   ``TB52,2`` (mark type), ``TB51`` (arm length), ``TB53`` (stroke width), ``TB55,1``,
   ``TB23,<first>,<second>``: the distances from the square's corner to the far L marks' stroke
-  centre lines, along the device's axes (down the page, then across, on a Silhouette) ("distances between marks, ignoring strokes", inkscape-silhouette Commands.md).
+  centre lines, along the device's axes (down the page, then across, on a Silhouette)
+  ("distances between marks, ignoring strokes", inkscape-silhouette Commands.md).
   After it all coordinates count from the square's corner.
 """
 

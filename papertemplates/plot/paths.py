@@ -14,8 +14,7 @@ import numpy as np
 
 from ..devices import Device
 from ..drawing import CUT, FLAT, MOUNTAIN, TAB_HINGE, VALLEY, Batches, FillStyle, LineStyle
-from ..errors import PapertemplatesError
-from ..tolerance import TOL
+from ..errors import ConfigError, PapertemplatesError
 
 
 class PlotError(PapertemplatesError):
@@ -131,19 +130,24 @@ class PlotBackend(Batches):
     def begin_page(self, width: float, height: float, title: str) -> None:
         self._page = []
 
+    def _current(self) -> list[ToolPath]:
+        if self._page is None:
+            raise PapertemplatesError("PlotBackend: a primitive outside begin_page/end_page")
+        return self._page
+
     def polyline(self, points: np.ndarray, closed: bool, role: str, style: LineStyle | None = None) -> None:
         pts = np.asarray(points, dtype=np.float64)
         if len(pts) < 2:
             return
         if role == CUT:
-            self._page.append(ToolPath(pts, closed, "cut", "cut"))
+            self._current().append(ToolPath(pts, closed, "cut", "cut"))
         elif role in FOLD_ROLES:
             action = self.folds.get(role, "skip")
             if action == "skip":
                 return
             tool = "cut" if action == "cut" else "score"
             kind = "perforate" if action == "perforate" else "score"
-            self._page.append(ToolPath(pts, closed, tool, kind if action != "cut" else "inner"))
+            self._current().append(ToolPath(pts, closed, tool, kind if action != "cut" else "inner"))
         # marks and decoration are printed, never cut
 
     def polygon(self, points, role, fill: FillStyle | None = None, edge: LineStyle | None = None) -> None:
@@ -153,7 +157,7 @@ class PlotBackend(Batches):
         return None
 
     def end_page(self) -> None:
-        self.pages.append(_classify(self._page))
+        self.pages.append(_classify(self._current()))
         self._page = None
 
     def finish(self) -> bytes:
@@ -252,25 +256,21 @@ def with_overcut(points: np.ndarray, overcut: float) -> np.ndarray:
     return np.vstack([loop, np.array(extra[1:])])
 
 
-def order_paths(paths: list[ToolPath], start: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+def order_paths(paths: list[ToolPath], start: np.ndarray) -> tuple[list[tuple[ToolPath, np.ndarray]], np.ndarray]:
     """Greedy nearest neighbour: open paths may run backwards, closed ones start at their nearest vertex.
 
-    Returns the ordered point arrays (closed paths rotated, not yet closed) and the end point.
+    Returns each path with its points in cutting order ((n, 2) float64; closed paths rotated,
+    not yet closed), in the order cut, and the end point.
     """
-    out = []
+    out: list[tuple[ToolPath, np.ndarray]] = []
     cur = np.asarray(start, dtype=np.float64)
     if not paths:
         return out, cur
     # candidate entry points: both ends of open paths, every vertex of closed ones
-    owner, vertex, pts = [], [], []
-    for i, p in enumerate(paths):
-        idx = np.arange(len(p.points)) if p.closed else np.array([0, len(p.points) - 1])
-        owner.append(np.full(len(idx), i))
-        vertex.append(idx)
-        pts.append(p.points[idx])
-    owner = np.concatenate(owner)
-    vertex = np.concatenate(vertex)
-    pts = np.concatenate(pts)
+    entries = [np.arange(len(p.points)) if p.closed else np.array([0, len(p.points) - 1]) for p in paths]
+    owner = np.concatenate([np.full(len(idx), i) for i, idx in enumerate(entries)])
+    vertex = np.concatenate(entries)
+    pts = np.concatenate([p.points[idx] for p, idx in zip(paths, entries)])
     alive = np.ones(len(paths), dtype=bool)
     for _ in range(len(paths)):
         d = np.hypot(pts[:, 0] - cur[0], pts[:, 1] - cur[1])
@@ -309,6 +309,8 @@ def sheet_toolpaths(sheet, device: Device, folds: dict | None = None
         for p, seq in ordered:
             if p.kind == "perforate":
                 perf = device.score.perforation
+                if perf is None:
+                    raise ConfigError(f"{device.name}: folds: 'perforate' needs tools.score.perforation (cut, gap)")
                 for dash in perforate(seq, p.closed, perf.cut, perf.gap):
                     result.append((tool, dash))
                 continue

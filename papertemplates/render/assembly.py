@@ -340,7 +340,7 @@ def draw_views(backend: Backend, style: RenderStyle, mesh: Mesh, ftemp: np.ndarr
                 fallback[t] = (d, x, y, r, text)
     # a template too small to hold its number in any view gets it where it shows most,
     # unless that would cover another number
-    for t, (d, x, y, r, text) in sorted(fallback.items(), key=lambda kv: -kv[1][0]):
+    for t, (_, x, y, r, text) in sorted(fallback.items(), key=lambda kv: -kv[1][0]):
         if not labels_done[t] and free(x, y, r):
             _number(backend, style, text, x, y, r)
             discs.append((x, y, r))

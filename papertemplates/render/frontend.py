@@ -80,7 +80,7 @@ CELL = 1.0              # mm raster cell for the free-room search
 PRINTER_EDGE = 3.0      # mm at the paper's edge most printers cannot reach
 
 
-def draw_sheet(sheet: FabSheet, backend: Backend | ImageBackend, style: RenderStyle, header: str,
+def draw_sheet(sheet: FabSheet, backend: ImageBackend, style: RenderStyle, header: str,
                paint: SheetPaint | None = None) -> None:
     """Draw one sheet as one page of `backend`.
 
@@ -90,8 +90,7 @@ def draw_sheet(sheet: FabSheet, backend: Backend | ImageBackend, style: RenderSt
     header : the header line, e.g. 'sphere56 · 1 unit = 60 mm · sheet 1 of 3'; the
       header and legend are left out when the style turns them off, or when the
       sheet already carries labels with role 'header' / 'legend'.
-    paint : the sheet's look under the lines (:func:`sheet_paints`); with an image,
-      `backend` must be an :class:`ImageBackend`
+    paint : the sheet's look under the lines (:func:`sheet_paints`)
     """
     backend.begin_page(sheet.width, sheet.height, header)
     if paint is not None:
@@ -119,7 +118,10 @@ def draw_sheet(sheet: FabSheet, backend: Backend | ImageBackend, style: RenderSt
         draw_origin_mark(backend, style, origin_mark(sheet, style))
     halo = HALO if paint is not None and style.printing.halo else 0.0
     for lab in sheet.labels:
-        draw_label(backend, style, lab, halo)
+        if halo > 0:
+            draw_label_with_halo(backend, style, lab, halo)
+        else:
+            draw_label(backend, style, lab)
     roles = {lab.role for lab in sheet.labels}
     want_header = style.header and bool(header) and "header" not in roles
     want_legend = style.legend and "legend" not in roles
@@ -175,8 +177,11 @@ class OriginMark:
 def origin_mark(sheet: FabSheet, style: RenderStyle) -> OriginMark:
     """Where a sheet goes into a device that reads no marks: an L in the paper corner the device
     counts from, its arms along the device's two axes (arrows, X and Y), a cross on the device's
-    0,0 when a printer reaches it, and the device's few words along the paper edge."""
+    0,0 when a printer reaches it, and the device's few words along the paper edge. A sheet with
+    no ``origin`` gets an empty mark."""
     o = sheet.origin
+    if o is None:
+        return OriginMark((), (), ())
     W, H = sheet.width, sheet.height
     cx, cy = o.corner
     inward = np.array([1.0 if cx == 0 else -1.0, 1.0 if cy == 0 else -1.0])
@@ -224,7 +229,7 @@ def draw_origin_mark(backend: Backend, style: RenderStyle, mark: OriginMark) -> 
         backend.text(text, x, y, cap, 0.0, "legend", anchor="start")
 
 
-def draw_paint(backend: Backend | ImageBackend, paint: SheetPaint) -> None:
+def draw_paint(backend: ImageBackend, paint: SheetPaint) -> None:
     """The sheet's look: its raster image, or its vector fills in order (role FACE: printed, never cut)."""
     if paint.image is not None:
         backend.image(paint.image, FACE)
@@ -232,23 +237,32 @@ def draw_paint(backend: Backend | ImageBackend, paint: SheetPaint) -> None:
         backend.polygon(f.points, FACE, FillStyle(rgb=f.rgb), None)
 
 
-def draw_label(backend: Backend, style: RenderStyle, lab: Label, halo: float = 0.0) -> None:
-    """A label; one that reads the same upside down (6/9) is underlined. With `halo` > 0 (mm)
-    the glyphs (and underline) get an outline in the contrasting colour, for a dark texture."""
+def draw_label(backend: Backend, style: RenderStyle, lab: Label) -> None:
+    """A label; one that reads the same upside down (6/9) is underlined."""
+    backend.text(lab.text, lab.x, lab.y, lab.size, lab.angle, lab.role, lab.anchor)
+    _underline(backend, style, lab, 0.0)
+
+
+def draw_label_with_halo(backend: ImageBackend, style: RenderStyle, lab: Label, halo: float) -> None:
+    """As :func:`draw_label`, the glyphs (and underline) outlined `halo` mm wide in the contrasting
+    colour, for a dark texture."""
+    backend.text(lab.text, lab.x, lab.y, lab.size, lab.angle, lab.role, lab.anchor,
+                 halo=halo, halo_rgb=style.halo_color(lab.role))
+    _underline(backend, style, lab, halo)
+
+
+def _underline(backend: Backend, style: RenderStyle, lab: Label, halo: float) -> None:
+    """The underline of a label that reads the same upside down (6/9), with its halo first."""
+    if not lab.ambiguous:
+        return
+    w = style.text_width(lab.text, lab.size)
+    x0 = -w / 2 if lab.anchor == "middle" else 0.0
+    local = np.array([[x0, 0.8 * lab.size], [x0 + w, 0.8 * lab.size]])
+    pts = _place(local, lab.x, lab.y, lab.angle)
+    width = max(0.08 * lab.size, 0.12)
     if halo > 0:
-        backend.text(lab.text, lab.x, lab.y, lab.size, lab.angle, lab.role, lab.anchor,
-                     halo=halo, halo_rgb=style.halo_color(lab.role))
-    else:
-        backend.text(lab.text, lab.x, lab.y, lab.size, lab.angle, lab.role, lab.anchor)
-    if lab.ambiguous:
-        w = style.text_width(lab.text, lab.size)
-        x0 = -w / 2 if lab.anchor == "middle" else 0.0
-        local = np.array([[x0, 0.8 * lab.size], [x0 + w, 0.8 * lab.size]])
-        pts = _place(local, lab.x, lab.y, lab.angle)
-        width = max(0.08 * lab.size, 0.12)
-        if halo > 0:
-            backend.polyline(pts, False, LINE, LineStyle(width=width + 2 * halo, rgb=style.halo_color(lab.role)))
-        backend.polyline(pts, False, LINE, LineStyle(width=width, rgb=style.text_rgb))
+        backend.polyline(pts, False, LINE, LineStyle(width=width + 2 * halo, rgb=style.halo_color(lab.role)))
+    backend.polyline(pts, False, LINE, LineStyle(width=width, rgb=style.text_rgb))
 
 
 def _place(local: np.ndarray, x: float, y: float, angle: float) -> np.ndarray:

@@ -19,10 +19,6 @@ from reportlab.lib.units import mm
 from reportlab.pdfgen.canvas import Canvas
 
 from ..drawing import FillStyle, LineStyle
-
-#: PDF line cap and join codes
-_CAPS = {"butt": 0, "round": 1, "square": 2}
-_JOINS = {"miter": 0, "round": 1, "bevel": 2}
 from ..fabricate.model import Fabrication
 from ..mesh import Mesh
 from .assembly import draw_assembly
@@ -30,6 +26,10 @@ from .frontend import draw_sheet, sheet_paints
 from .headers import sheet_header, with_model_size
 from .style import RenderStyle
 from .texture import SheetImage, SheetPaint
+
+#: PDF line cap and join codes
+_CAPS = {"butt": 0, "round": 1, "square": 2}
+_JOINS = {"miter": 0, "round": 1, "bevel": 2}
 
 
 @lru_cache(maxsize=65536)
@@ -75,7 +75,8 @@ class PdfBackend:
         self._height = 0.0
         self._open = False
         self._pages = 0
-        self._stroke_state = None      # last (width, rgb, dash) set on this page
+        # last (width, rgb, dash, cap, join) set on this page
+        self._stroke_state: tuple | None = None
         self._fill_state = None
         self._text_ops: list[str] = []
         self._font_ref = ""
@@ -135,10 +136,10 @@ class PdfBackend:
     def polygon(self, points: np.ndarray, role: str, fill: FillStyle, edge: LineStyle | None) -> None:
         if len(points) < 3:
             return
-        stroke = edge is not None and edge.visible
-        if not fill.visible and not stroke:
+        stroke = edge if edge is not None and edge.visible else None
+        if not fill.visible and stroke is None:
             return
-        ops = (self._fill_ops(fill.rgb) if fill.visible else "") + (self._stroke_ops(edge) if stroke else "")
+        ops = (self._fill_ops(fill.rgb) if fill.visible else "") + (self._stroke_ops(stroke) if stroke else "")
         paint = "b" if (fill.visible and stroke) else ("f" if fill.visible else "s")
         self._emit(ops + _path_ops(self._xy(points)) + "h " + paint)
 

@@ -90,11 +90,11 @@ class SvgBackend(Batches):
     def polygon(self, points: np.ndarray, role: str, fill: FillStyle, edge: LineStyle | None) -> None:
         if len(points) < 3:
             return
-        stroke = edge is not None and edge.visible
-        if not fill.visible and not stroke:
+        stroke = edge if edge is not None and edge.visible else None
+        if not fill.visible and stroke is None:
             return
         f = _rgb(fill.rgb) if fill.visible else "none"
-        s = _stroke_attrs(edge) if stroke else 'stroke="none"'
+        s = _stroke_attrs(stroke) if stroke else 'stroke="none"'
         self._layers["print"].append(f'<path class="{role}" d="{_d(points, True)}" fill="{f}" {s}/>')
 
     def image(self, image: SheetImage, role: str) -> None:

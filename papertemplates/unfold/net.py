@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import re
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -127,7 +128,7 @@ class Net:
     def to_dict(self, file: FileFaces | None = None) -> dict:
         """The JSON form; with `file`, each template also gets ``file_vertices`` (the file's vertex
         index of each point) and ``mesh.flipped`` lists the faces whose winding was reversed."""
-        data = {
+        data: dict[str, Any] = {
             "format": NET_FORMAT,
             "version": NET_VERSION,
             "mesh": {"name": self.mesh_name, "faces": self.n_faces},

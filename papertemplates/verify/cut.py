@@ -177,15 +177,15 @@ def _sample(points: np.ndarray, step: float = STEP) -> np.ndarray:
 
 def _template_shapes(sheet: FabSheet) -> tuple[list[Polygon], list[list[np.ndarray]], list[list[np.ndarray]]]:
     """Per template: the union of its faces and tabs, its face triangles, its tab polygons."""
-    face_of = {}
+    face_of: dict[int, int] = {}
     for i, t in enumerate(sheet.templates):
         for f in np.asarray(t.faces).tolist():
             face_of[int(f)] = i
     tabs: list[list[np.ndarray]] = [[] for _ in sheet.templates]
     for tab in sheet.tabs:
-        i = face_of.get(int(tab.face))
-        if i is not None:
-            tabs[i].append(np.asarray(tab.polygon, dtype=np.float64))
+        owner = face_of.get(int(tab.face))
+        if owner is not None:
+            tabs[owner].append(np.asarray(tab.polygon, dtype=np.float64))
     shapes, faces = [], []
     for i, t in enumerate(sheet.templates):
         tri = np.asarray(t.points, dtype=np.float64)

@@ -132,7 +132,8 @@ def fold_sheet(sheet: FabSheet, mesh: Mesh, tol: float = LAND_TOL) -> FoldReport
         missing = len(faces) - placed
         unreached += missing
         if missing:
-            problems.append(f"template {t.index + 1}: {missing} of {len(faces)} faces are joined to it by no printed fold")
+            problems.append(f"template {t.index + 1}: {missing} of {len(faces)} faces are joined to it by no "
+                            "printed fold")
         if worst > tol:
             problems.append(f"template {t.index + 1}: folded, a vertex lands {worst:.3f} mm from the mesh")
     tabs = []
@@ -223,7 +224,11 @@ def _area_outside(folded: np.ndarray, tri: np.ndarray, n: np.ndarray) -> float:
     u = tri[1] - tri[0]
     u /= max(np.linalg.norm(u), 1e-300)
     w = np.cross(n, u)
-    to2 = lambda p: np.column_stack([(p - tri[0]) @ u, (p - tri[0]) @ w])
+
+    def to2(p: np.ndarray) -> np.ndarray:
+        """(k, 3) points in the triangle's plane -> (k, 2) in its frame (u, w)."""
+        return np.column_stack([(p - tri[0]) @ u, (p - tri[0]) @ w])
+
     t = Polygon(to2(folded)).buffer(0)
     return float(t.difference(Polygon(to2(tri)).buffer(0)).area)
 
