@@ -101,9 +101,7 @@ def look_from_trimesh(loaded, path: str) -> Look | None:
     if isinstance(visual, TextureVisuals):
         material = visual.material
         if visual.uv is not None and len(visual.uv) == len(vertices):
-            image = getattr(material, "image", None) if material is not None else None
-            if image is None:
-                image = getattr(material, "baseColorTexture", None) if material is not None else None
+            image = _material_image(material)
             if image is not None:
                 texture = _rgb_image(image)
                 uv = np.asarray(visual.uv, dtype=np.float64)[faces]
@@ -134,16 +132,31 @@ def _rgb_image(image) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(image.convert("RGB"), dtype=np.uint8))
 
 
+def _material_image(material):
+    """The material's texture image (PIL): an MTL map_Kd or a glTF baseColorTexture, or None."""
+    from trimesh.visual.material import PBRMaterial, SimpleMaterial
+
+    if isinstance(material, SimpleMaterial):
+        return material.image
+    if isinstance(material, PBRMaterial):
+        return material.baseColorTexture
+    return None
+
+
 def _material_colour(material) -> np.ndarray | None:
     """The material's flat colour (glTF baseColorFactor or MTL Kd) in [0, 1], or None."""
-    if material is None:
+    from trimesh.visual.material import PBRMaterial, SimpleMaterial
+
+    if isinstance(material, PBRMaterial):
+        c = material.baseColorFactor
+    elif isinstance(material, SimpleMaterial):
+        c = material.diffuse
+    else:
         return None
-    for key in ("baseColorFactor", "diffuse"):
-        c = getattr(material, key, None)
-        if c is not None:
-            c = np.asarray(c, dtype=np.float64).reshape(-1)[:3]
-            return c / 255.0 if c.max() > 1.0 else c
-    return None
+    if c is None:
+        return None
+    c = np.asarray(c, dtype=np.float64).reshape(-1)[:3]
+    return c / 255.0 if c.max() > 1.0 else c
 
 
 _MAP_KD = re.compile(r"^\s*map_Kd\s+(?:-\S+\s+\S+\s+)*(.+?)\s*$", re.MULTILINE)

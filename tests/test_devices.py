@@ -308,9 +308,10 @@ def test_registration_configurable_and_checked():
 
 
 def test_registration_accepts_profile_block():
-    class Block:
-        marks, size, arm, stroke, inset, clearance = True, 6.0, 25.0, 0.6, 12.0, 3.0
-    _, fills, frame = registration_marks(210, 297, Block())
+    from papertemplates.config.profile import RegistrationProfile
+
+    block = RegistrationProfile(marks=True, size=6.0, arm=25.0, stroke=0.6, inset=12.0, clearance=3.0)
+    _, fills, frame = registration_marks(210, 297, block)
     assert frame.origin == (12.0, 12.0) and frame.square == 6.0 and frame.arm == 25.0
     assert np.allclose(fills[0].points.max(0), [18, 18])
 

@@ -79,8 +79,8 @@ def _outer_of_cuts(cuts: tuple) -> tuple[np.ndarray | None, np.ndarray | None]:
     if not lines:
         return None, None
     faces = shapely.polygonize([shapely.LineString(p) for p in lines])
-    filled = shapely.union_all([shapely.Polygon(g.exterior) for g in getattr(faces, "geoms", [])])
-    parts = sorted(getattr(filled, "geoms", [filled]), key=lambda g: -g.area)
+    filled = shapely.union_all([shapely.Polygon(g.exterior) for g in shapely.get_parts(faces)])
+    parts = sorted(shapely.get_parts(filled), key=lambda g: -g.area)
     if not parts or parts[0].is_empty or parts[0].geom_type != "Polygon":
         return None, None
     outer = np.asarray(shapely.geometry.polygon.orient(parts[0], sign=1.0).exterior.coords)[:-1]
@@ -105,7 +105,7 @@ def _cut_once(segs: np.ndarray) -> tuple:
     lines = lines[~shapely.is_empty(lines)]
     merged = shapely.line_merge(shapely.union_all(lines))
     out = []
-    for g in getattr(merged, "geoms", [merged]):
+    for g in shapely.get_parts(merged):
         if g.is_empty or g.length <= 10 * GRID:
             continue
         pts = np.asarray(g.coords, dtype=np.float64)
@@ -137,7 +137,7 @@ def _outer(tri: np.ndarray, tabs: list[np.ndarray]) -> tuple[np.ndarray, np.ndar
     extra = []
     if merged.geom_type != "Polygon":
         # parts that only touch at points: the biggest gives the outline, the hull the footprint
-        geoms = sorted(getattr(merged, "geoms", [merged]), key=lambda g: -g.area)
+        geoms = sorted(shapely.get_parts(merged), key=lambda g: -g.area)
         merged, extra = geoms[0], geoms[1:]
     outer = np.asarray(shapely.geometry.polygon.orient(merged, sign=1.0).exterior.coords)[:-1]
     footprint = outer

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..config.profile import RegistrationProfile
 from ..drawing import MARK, MARK_FILL
 from ..errors import ConfigError
 from .model import Fill, RegistrationFrame, SheetOrigin, Stroke
@@ -39,32 +40,21 @@ class RegistrationConfig:
     clearance: float = 3.0
 
 
-def _config(cfg) -> RegistrationConfig:
-    """Accept a RegistrationConfig or a profile's registration block (inset/size naming)."""
+def _config(cfg: RegistrationConfig | RegistrationProfile | None) -> RegistrationConfig:
+    """A RegistrationConfig, or one from a profile's registration block (its inset/size naming)."""
     if cfg is None:
         return RegistrationConfig()
     if isinstance(cfg, RegistrationConfig):
         return cfg
-    d = RegistrationConfig()
-
-    def pick(*names, default):
-        for n in names:
-            v = getattr(cfg, n, None)
-            if v is not None:
-                return float(v)
-        return default
-    return RegistrationConfig(margin=pick("margin", "inset", default=d.margin),
-                              square=pick("square", "size", default=d.square),
-                              arm=pick("arm", default=d.arm), stroke=pick("stroke", default=d.stroke),
-                              clearance=pick("clearance", default=d.clearance))
+    return RegistrationConfig(margin=float(cfg.inset), square=float(cfg.size), arm=float(cfg.arm),
+                              stroke=float(cfg.stroke), clearance=float(cfg.clearance))
 
 
-def registration_marks(width: float, height: float, cfg=None
+def registration_marks(width: float, height: float, cfg: RegistrationConfig | RegistrationProfile | None = None
                        ) -> tuple[tuple[Stroke, ...], tuple[Fill, ...], RegistrationFrame]:
     """Marks for a `width` x `height` mm sheet.
 
-    cfg : RegistrationConfig, or any object with margin/inset, square/size, arm,
-      stroke, clearance attributes (a profile's registration block); None = defaults
+    cfg : RegistrationConfig, or a profile's registration block; None = defaults
 
     Returns
     -------
@@ -76,9 +66,9 @@ def registration_marks(width: float, height: float, cfg=None
     """
     cfg = _config(cfg)
     m, sq, arm, w = cfg.margin, cfg.square, cfg.arm, cfg.stroke
-    for name in ("margin", "square", "arm", "stroke"):
-        if not getattr(cfg, name) > 0:
-            raise ConfigError(f"registration.{name}: must be greater than 0, got {getattr(cfg, name)}")
+    for name, value in (("margin", m), ("square", sq), ("arm", arm), ("stroke", w)):
+        if not value > 0:
+            raise ConfigError(f"registration.{name}: must be greater than 0, got {value}")
     if 2 * m + 2 * arm > min(width, height) or w >= arm or sq > arm:
         raise ConfigError(
             f"registration: marks (margin {m} mm, arm {arm} mm) do not fit a {width:g} x {height:g} mm sheet")

@@ -31,8 +31,7 @@ class Sheet:
     height: float
 
     def __post_init__(self):
-        for name in ("width", "height"):
-            v = getattr(self, name)
+        for name, v in (("width", self.width), ("height", self.height)):
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
                 raise SheetError(f"sheet {name} must be a positive number, got {v!r}")
 

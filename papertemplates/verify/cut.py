@@ -326,7 +326,7 @@ def _pieces(sheet: FabSheet, blade: list[BladeStroke], kerf: float) -> list[Poly
     lines = [LineString(s.points) for s in blade]
     gone = shapely.union_all(shapely.buffer(np.asarray(lines, dtype=object), kerf / 2, quad_segs=2))
     left = paper.difference(gone)
-    parts = [g for g in getattr(left, "geoms", [left]) if g.geom_type == "Polygon" and not g.is_empty]
+    parts = [g for g in shapely.get_parts(left) if g.geom_type == "Polygon" and not g.is_empty]
     edge = paper.exterior.buffer(kerf)
     # what still touches the paper's border stays in the machine as waste
     return [g for g in parts if not g.intersects(edge) and g.area > 0.25 * kerf * kerf]
