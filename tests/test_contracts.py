@@ -5,6 +5,7 @@ the wrong way."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,6 +28,7 @@ from papertemplates.unfold.net import FileFaces, Sheet, file_vertex_problems
 from render_helpers import RecordingBackend
 
 NO_LABELS = ["labels.vertex=false", "labels.edge=false"]
+DATA_DIR = Path(__file__).parent / "data"
 
 # an octahedron; the file winds faces 2 and 5 against the rest (as a few faces of a public
 # beetle model are), and lists an unused vertex first, so file and mesh numbering differ
@@ -262,3 +264,12 @@ def test_every_writer_draws_the_assembly_page():
     pdf = PdfBackend(style)
     assert draw_assembly(fab, mesh_mm, pdf, style) >= 1
     assert pdf.finish().startswith(b"%PDF")
+
+
+def test_optimize_cli_takes_one_step_count_per_worker(tmp_path, capsys):
+    out = tmp_path / "net.json"
+    sphere = str(DATA_DIR / "sphere56.obj")
+    assert main(["optimize", sphere, "--sheet", "3x2", "--iterations", "3,4", "--json", str(out)]) == 0
+    settings = json.loads(out.read_text())["settings"]
+    assert settings["iterations"] == [3, 4] and settings["workers"] == 2
+    assert main(["check", sphere, str(out)]) == 0
