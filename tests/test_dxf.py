@@ -270,3 +270,35 @@ def test_profile_key_and_print_profile(tmp_path, capsys):
         for t in sheet.templates:
             ring = shapely.LineString(np.vstack([t.outline, t.outline[:1]]))
             assert ring.difference(cut.buffer(1e-3)).length < 1e-3
+
+
+_DXF_OF_A_SHEET = """
+import hashlib, sys
+import numpy as np
+from papertemplates.drawing import CUT, MOUNTAIN
+from papertemplates.fabricate.model import Fabrication, FabSheet, Label, Stroke
+from papertemplates.render.dxf import render_dxfs
+sheet = FabSheet(0, 210.0, 297.0, (10.0, 10.0, 200.0, 287.0), (), (),
+                 (Stroke(np.array([[10.0, 20.0], [30.0, 20.0], [30.0, 50.0]]), True, CUT),
+                  Stroke(np.array([[10.0, 20.0], [30.0, 50.0]]), False, MOUNTAIN, angle=30.0)), (),
+                 (Label("A7", 40.0, 60.0, 2.5, 30.0, "vertex"),))
+sys.stdout.write(hashlib.sha256(render_dxfs(Fabrication("t", 1.0, (sheet,)))[0]).hexdigest())
+"""
+
+
+def test_dxf_bytes_do_not_depend_on_the_process():
+    # ezdxf lists some CLASSES in the order of a set of names, that is of Python's per-process
+    # string hashes: the writer fixes it, so the same sheet gives the same file in every run
+    # (before the fix, hash seeds 1 and 4 gave different bytes for this sheet)
+    import os
+    import subprocess
+    import sys
+
+    root = str(Path(__file__).resolve().parents[1])
+    digests = set()
+    for seed in ("1", "4", "7"):
+        env = dict(os.environ, PYTHONHASHSEED=seed, PYTHONPATH=root)
+        r = subprocess.run([sys.executable, "-c", _DXF_OF_A_SHEET], capture_output=True, text=True, env=env,
+                           cwd=root, check=True)
+        digests.add(r.stdout)
+    assert len(digests) == 1, digests

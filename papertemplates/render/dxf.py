@@ -135,10 +135,30 @@ class DxfBackend(Batches):
 
     def finish(self) -> bytes:
         doc = self._page()
+        _fixed_class_order(doc)
         stream = io.StringIO()
         with _fixed_metadata():
             doc.write(stream)
         return doc.encode(stream.getvalue())
+
+
+def _fixed_class_order(doc: Drawing) -> None:
+    """The CLASSES section in one order in every run.
+
+    ezdxf adds a class per entity type in use by iterating a set of type names, so their order
+    follows Python's string hashes, which change from process to process: the same sheet gave
+    different bytes in different runs. The required classes keep ezdxf's order, the others
+    follow by name; writing then adds nothing new (it adds only missing classes).
+    """
+    from ezdxf.sections.classes import REQUIRED_CLASSES, REQ_R2004
+
+    classes = doc.classes
+    classes.add_required_classes(doc.dxfversion)
+    required = set(REQUIRED_CLASSES.get(doc.dxfversion, REQ_R2004))
+    items = list(classes.classes.items())
+    first = [kv for kv in items if kv[0][0] in required]
+    rest = sorted((kv for kv in items if kv[0][0] not in required), key=lambda kv: kv[0])
+    classes.classes = dict(first + rest)
 
 
 @contextmanager
