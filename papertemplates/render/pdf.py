@@ -19,10 +19,6 @@ from reportlab.lib.units import mm
 from reportlab.pdfgen.canvas import Canvas
 
 from ..drawing import FillStyle, LineStyle
-
-#: PDF line cap and join codes
-_CAPS = {"butt": 0, "round": 1, "square": 2}
-_JOINS = {"miter": 0, "round": 1, "bevel": 2}
 from ..fabricate.model import Fabrication
 from ..mesh import Mesh
 from .assembly import draw_assembly
@@ -30,6 +26,10 @@ from .frontend import draw_sheet, sheet_paints
 from .headers import sheet_header, with_model_size
 from .style import RenderStyle
 from .texture import SheetImage, SheetPaint
+
+#: PDF line cap and join codes
+_CAPS = {"butt": 0, "round": 1, "square": 2}
+_JOINS = {"miter": 0, "round": 1, "bevel": 2}
 
 
 @lru_cache(maxsize=65536)
@@ -75,7 +75,8 @@ class PdfBackend:
         self._height = 0.0
         self._open = False
         self._pages = 0
-        self._stroke_state = None      # last (width, rgb, dash) set on this page
+        # last (width, rgb, dash, cap, join) set on this page
+        self._stroke_state: tuple | None = None
         self._fill_state = None
         self._text_ops: list[str] = []
         self._font_ref = ""
@@ -135,10 +136,10 @@ class PdfBackend:
     def polygon(self, points: np.ndarray, role: str, fill: FillStyle, edge: LineStyle | None) -> None:
         if len(points) < 3:
             return
-        stroke = edge is not None and edge.visible
-        if not fill.visible and not stroke:
+        stroke = edge if edge is not None and edge.visible else None
+        if not fill.visible and stroke is None:
             return
-        ops = (self._fill_ops(fill.rgb) if fill.visible else "") + (self._stroke_ops(edge) if stroke else "")
+        ops = (self._fill_ops(fill.rgb) if fill.visible else "") + (self._stroke_ops(stroke) if stroke else "")
         paint = "b" if (fill.visible and stroke) else ("f" if fill.visible else "s")
         self._emit(ops + _path_ops(self._xy(points)) + "h " + paint)
 
@@ -182,7 +183,7 @@ class PdfBackend:
         """Many filled triangles, drawn in the order given, each filled and edged in its own colour
         (the edge closes the hairline cracks viewers show between abutting fills).
 
-        An optional fast path beside the Backend protocol, for the overview drawings.
+        One batch: the overview drawings' thousands of faces.
 
         tri : (m, 3, 2) float64 mm; rgb : (m, 3) float64 in [0, 1]
         """
@@ -197,7 +198,7 @@ class PdfBackend:
         self._emit(f"q [] 0 d 1 j {0.05 * mm:.3f} w\n{body}\nQ")
 
     def segments(self, seg: np.ndarray, role: str, style: LineStyle) -> None:
-        """Many straight segments in one style (optional fast path). seg : (m, 2, 2) float64 mm"""
+        """Many straight segments in one style, in one batch. seg : (m, 2, 2) float64 mm"""
         seg = np.asarray(seg, dtype=np.float64)
         if len(seg) == 0 or not style.visible:
             return

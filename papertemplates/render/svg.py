@@ -22,7 +22,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
-from ..drawing import CUT, FOLD_ROLES, MOUNTAIN, VALLEY, FillStyle, LineStyle
+from ..drawing import CUT, FOLD_ROLES, MOUNTAIN, VALLEY, Batches, FillStyle, LineStyle
 from ..fabricate.model import Fabrication
 from ..mesh import Mesh
 from .frontend import draw_sheet, sheet_paints
@@ -62,7 +62,7 @@ def _stroke_attrs(ls: LineStyle) -> str:
     return a
 
 
-class SvgBackend:
+class SvgBackend(Batches):
     """Collects one page into three layers. One page per backend: a second begin_page is an error."""
 
     def __init__(self, style: RenderStyle, scored=SCORED):
@@ -90,11 +90,11 @@ class SvgBackend:
     def polygon(self, points: np.ndarray, role: str, fill: FillStyle, edge: LineStyle | None) -> None:
         if len(points) < 3:
             return
-        stroke = edge is not None and edge.visible
-        if not fill.visible and not stroke:
+        stroke = edge if edge is not None and edge.visible else None
+        if not fill.visible and stroke is None:
             return
         f = _rgb(fill.rgb) if fill.visible else "none"
-        s = _stroke_attrs(edge) if stroke else 'stroke="none"'
+        s = _stroke_attrs(stroke) if stroke else 'stroke="none"'
         self._layers["print"].append(f'<path class="{role}" d="{_d(points, True)}" fill="{f}" {s}/>')
 
     def image(self, image: SheetImage, role: str) -> None:

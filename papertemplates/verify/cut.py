@@ -185,15 +185,15 @@ def sample_polyline(points: np.ndarray, step: float = STEP, closed: bool = False
 
 def _template_shapes(sheet: FabSheet) -> tuple[list[Polygon], list[list[np.ndarray]], list[list[np.ndarray]]]:
     """Per template: the union of its faces and tabs, its face triangles, its tab polygons."""
-    face_of = {}
+    face_of: dict[int, int] = {}
     for i, t in enumerate(sheet.templates):
         for f in np.asarray(t.faces).tolist():
             face_of[int(f)] = i
     tabs: list[list[np.ndarray]] = [[] for _ in sheet.templates]
     for tab in sheet.tabs:
-        i = face_of.get(int(tab.face))
-        if i is not None:
-            tabs[i].append(np.asarray(tab.polygon, dtype=np.float64))
+        owner = face_of.get(int(tab.face))
+        if owner is not None:
+            tabs[owner].append(np.asarray(tab.polygon, dtype=np.float64))
     shapes, faces = [], []
     for i, t in enumerate(sheet.templates):
         tri = np.asarray(t.points, dtype=np.float64)
@@ -344,7 +344,7 @@ def _pieces(sheet: FabSheet, blade: list[BladeStroke], kerf: float) -> list[Poly
     lines = [LineString(s.points) for s in blade]
     gone = shapely.union_all(shapely.buffer(np.asarray(lines, dtype=object), kerf / 2, quad_segs=2))
     left = paper.difference(gone)
-    parts = [g for g in getattr(left, "geoms", [left]) if g.geom_type == "Polygon" and not g.is_empty]
+    parts = [g for g in shapely.get_parts(left) if g.geom_type == "Polygon" and not g.is_empty]
     edge = paper.exterior.buffer(kerf)
     # what still touches the paper's border stays in the machine as waste
     return [g for g in parts if not g.intersects(edge) and g.area > 0.25 * kerf * kerf]
