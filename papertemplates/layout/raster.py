@@ -84,10 +84,13 @@ class RasterPacker:
         self.pixel = pixel
         self.nw = max(1, int(math.floor(width / pixel + 1e-9)))
         self.nh = max(1, int(math.floor(height / pixel + 1e-9)))
-        self.shape = (sfft.next_fast_len(2 * self.nh, real=True), sfft.next_fast_len(2 * self.nw, real=True))
+        # a circular correlation of period >= the sheet's size already gives every offset at which
+        # the raster lies wholly inside the sheet without wrap-around (no zero padding to 2x needed)
+        self.shape = (sfft.next_fast_len(self.nh, real=True), sfft.next_fast_len(self.nw, real=True))
         self.sheets: list[np.ndarray] = []
         self.free: list[int] = []
         self._fft: list[np.ndarray | None] = []
+        self._spans: list[list[np.ndarray] | None] = []
         self._rooms: list[np.ndarray | None] = []
         self._cores: list[int | None] = []
 
@@ -121,6 +124,17 @@ class RasterPacker:
             self._fft[s] = sfft.rfft2(self.sheets[s].astype(np.float32), s=self.shape)
         return self._fft[s]
 
+    def _sheet_spans(self, s) -> list[np.ndarray]:
+        """Sheet s's run table: level k, (nh, nw - 2**k + 1) bool, says whether any of the 2**k
+        pixels from (j, i) rightwards is occupied."""
+        if self._spans[s] is None:
+            levels = [self.sheets[s]]
+            while 2 ** len(levels) <= self.nw:
+                prev, half = levels[-1], 2 ** (len(levels) - 1)
+                levels.append(prev[:, :-half] | prev[:, half:])
+            self._spans[s] = levels
+        return self._spans[s]
+
     def _spot(self, s: int, mask: np.ndarray, cache: dict, r: int):
         """Top-most, then left-most (dj, di) where mask fits on sheet s, or None."""
         mh, mw = mask.shape
@@ -129,16 +143,44 @@ class RasterPacker:
         occ = self.sheets[s]
         if not occ.any():
             return 0, 0
+        runs = cache.get(("runs", r))
+        if runs is None:
+            runs = cache[("runs", r)] = _row_runs(mask)
+        # both tests are exact; the run test costs one or two array ORs per run, the FFT a
+        # fixed ~40 of them, so small rasters (most templates) take the runs
+        if 2 * len(runs) * (self.nh - mh + 1) * (self.nw - mw + 1) <= _FFT_COST * self.nh * self.nw:
+            hits = self._collisions_by_runs(s, runs, mh, mw)
+        else:
+            hits = self._collisions_by_fft(s, mask, cache, r) > 0.5
+        first = int(np.argmin(hits))      # row-major: smallest row, then column
+        if hits.flat[first]:
+            return None
+        dj, di = divmod(first, hits.shape[1])
+        return dj, di
+
+    def _collisions_by_runs(self, s: int, runs: np.ndarray, mh: int, mw: int) -> np.ndarray:
+        """(nh - mh + 1, nw - mw + 1) bool: offsets at which a raster with these row runs meets
+        sheet s's occupied pixels (each run is the OR of two overlapping power-of-two spans)."""
+        levels = self._sheet_spans(s)
+        h, w = self.nh - mh + 1, self.nw - mw + 1
+        hits = np.zeros((h, w), dtype=bool)
+        for a, b, length in runs.tolist():
+            k = length.bit_length() - 1
+            level = levels[k]
+            hits |= level[a:a + h, b:b + w]
+            if length != 1 << k:
+                b2 = b + length - (1 << k)
+                hits |= level[a:a + h, b2:b2 + w]
+        return hits
+
+    def _collisions_by_fft(self, s: int, mask: np.ndarray, cache: dict, r: int) -> np.ndarray:
+        """(nh - mh + 1, nw - mw + 1) float: count of the raster's pixels on occupied ones per offset."""
+        mh, mw = mask.shape
         mf = cache.get(r)
         if mf is None:
             mf = cache[r] = sfft.rfft2(mask[::-1, ::-1].astype(np.float32), s=self.shape)
         conv = sfft.irfft2(self._sheet_fft(s) * mf, s=self.shape)
-        hits = conv[mh - 1:self.nh, mw - 1:self.nw]
-        free = np.argwhere(hits < 0.5)
-        if len(free) == 0:
-            return None
-        dj, di = free[0]                  # argwhere is row-major: smallest row, then column
-        return int(dj), int(di)
+        return conv[mh - 1:self.nh, mw - 1:self.nw]
 
     def place(self, masks, new_sheet_ok: bool = True, bounds=None):
         """Place one shape given its rasters per rotation; returns (sheet, rotation index, dj, di) or None.
@@ -190,6 +232,7 @@ class RasterPacker:
                 self.sheets.append(np.zeros((self.nh, self.nw), dtype=bool))
                 self.free.append(self.nh * self.nw)
                 self._fft.append(None)
+                self._spans.append(None)
                 self._rooms.append(None)
                 self._cores.append(None)
                 s = len(self.sheets) - 1
@@ -202,8 +245,21 @@ class RasterPacker:
         self.sheets[s][dj:dj + mh, di:di + mw] |= mask
         self.free[s] -= int(mask.sum())
         self._fft[s] = None
+        self._spans[s] = None
         self._rooms[s] = None
         self._cores[s] = None
+
+
+#: what one FFT collision test costs, in array ORs over the sheet (measured: ~300 us against ~8 us)
+_FFT_COST = 40
+
+
+def _row_runs(mask: np.ndarray) -> np.ndarray:
+    """(k, 3) int64: row, first column and length of every run of True pixels in each row of `mask`."""
+    edges = np.diff(np.pad(mask, ((0, 0), (1, 1))).astype(np.int8), axis=1)
+    rows, starts = np.nonzero(edges == 1)
+    _, ends = np.nonzero(edges == -1)        # row-major like the starts, so they pair up
+    return np.column_stack([rows, starts, ends - starts]).astype(np.int64)
 
 
 def _core(mask: np.ndarray) -> int:
