@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import SheetError
 from ..geometry import find_fit_angle
-from .raster import RasterPacker, candidate_angles, rasterise, rasterise_triangles
+from .raster import RasterPacker, candidate_angles, grown, rasterise, rasterise_triangles
 
 #: default pixel of the packing grid, as a fraction of the area's longer side
 PIXEL_FRACTION = 1.0 / 160.0
@@ -109,13 +109,16 @@ def _pack_shapes(geoms, points, width, height, gap, rotate, origin, pixel, keep=
             raise SheetError(f"template {i} does not fit the {width:.4g} x {height:.4g} area at any orientation")
         angles = candidate_angles(geoms[i], fit) if rotate else [0.0]
         rasters: dict = {}
+        reach: list = []                    # the shape grown once, for all its angles
 
-        def make(r, i=i, a_list=angles):
+        def make(r, i=i, a_list=angles, reach=reach):
             if r not in rasters:
                 if triangles is not None:
                     rasters[r] = rasterise_triangles(triangles[i], a_list[r], pixel, grow)
                 else:
-                    rasters[r] = rasterise(geoms[i], a_list[r], pixel, grow)
+                    if not reach:
+                        reach.append(grown(geoms[i], grow))
+                    rasters[r] = rasterise(reach[0], a_list[r], pixel)
             return rasters[r][0]
 
         # lower bounds of each raster (it covers the shape and its turned bounding box)

@@ -53,14 +53,24 @@ def candidate_angles(geom, fit_angle: float | None, extra: int = 4) -> list[floa
     return uniq
 
 
-def rasterise(geom, angle: float, pixel: float, grow: float):
+def grown(geom, grow: float):
+    """`geom` grown by `grow` (the raster's reach), once per shape: growing commutes with turning."""
+    with np.errstate(invalid="ignore"):      # GEOS meets degenerate slivers; the result still covers them
+        return geom.buffer(grow, quad_segs=4)
+
+
+def rasterise(geom, angle: float, pixel: float, grow: float | None = None):
     """Conservative raster of `geom` turned by `angle` and grown by `grow`.
+
+    With ``grow=None`` `geom` is already grown (:func:`grown`), so a shape tried at
+    many angles is buffered once.
 
     Returns (mask (mh, mw) bool, x0, y0): pixel (j, i) has its centre at
     (x0 + (i + 0.5) pixel, y0 + (j + 0.5) pixel) in the turned frame.
     """
-    with np.errstate(invalid="ignore"):      # GEOS meets degenerate slivers; the result still covers them
-        g = affinity.rotate(geom, angle, origin=(0.0, 0.0), use_radians=True).buffer(grow, quad_segs=4)
+    if grow is not None:
+        geom = grown(geom, grow)
+    g = affinity.rotate(geom, angle, origin=(0.0, 0.0), use_radians=True)
     minx, miny, maxx, maxy = g.bounds
     mw = max(1, int(math.ceil((maxx - minx) / pixel)))
     mh = max(1, int(math.ceil((maxy - miny) / pixel)))
@@ -256,7 +266,9 @@ _FFT_COST = 40
 
 def _row_runs(mask: np.ndarray) -> np.ndarray:
     """(k, 3) int64: row, first column and length of every run of True pixels in each row of `mask`."""
-    edges = np.diff(np.pad(mask, ((0, 0), (1, 1))).astype(np.int8), axis=1)
+    padded = np.zeros((mask.shape[0], mask.shape[1] + 2), dtype=np.int8)
+    padded[:, 1:-1] = mask
+    edges = np.diff(padded, axis=1)
     rows, starts = np.nonzero(edges == 1)
     _, ends = np.nonzero(edges == -1)        # row-major like the starts, so they pair up
     return np.column_stack([rows, starts, ends - starts]).astype(np.int64)
@@ -270,7 +282,8 @@ def _core(mask: np.ndarray) -> int:
     """
     if not mask.any():
         return 0
-    padded = np.pad(mask, 1)
+    padded = np.zeros((mask.shape[0] + 2, mask.shape[1] + 2), dtype=bool)
+    padded[1:-1, 1:-1] = mask
     return int(ndimage.distance_transform_cdt(padded, metric="chessboard").max())
 
 
