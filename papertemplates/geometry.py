@@ -165,27 +165,116 @@ def triangles_overlap(p, q, eps: float) -> bool:
     return True
 
 
-def triangle_pairs_overlap(a: np.ndarray, b: np.ndarray, eps: float) -> np.ndarray:
-    """Vectorised :func:`triangles_overlap` for many pairs.
+def convex_apart(p: np.ndarray, q: np.ndarray, eps: float) -> np.ndarray:
+    """Separating-axis test for many pairs of convex polygons at once.
+
+    Polygons p[i] and q[i] are apart when, on the normal of some side of either,
+    their projections overlap by at most `eps` (so polygons that touch along a
+    side or at a corner are apart). Zero-length sides give no axis, so a polygon
+    may repeat a vertex to pad it to a common vertex count (a triangle as four
+    points), and a degenerate one is apart only where some axis separates it.
+    :func:`triangles_overlap` is the same test, scalar, for hot loops.
 
     Parameters
     ----------
-    a, b : (m, 3, 2) float64
+    p : (m, k, 2) float64, k >= 2, vertices in order (either winding)
+    q : (m, l, 2) float64, l >= 2; either may have m = 1 and broadcast
 
     Returns
     -------
     (m,) bool
     """
-    apart = np.zeros(len(a), dtype=bool)
-    for t in (a, b):
-        for i in range(3):
-            e = t[:, (i + 1) % 3] - t[:, i]
-            n = np.stack([e[:, 1], -e[:, 0]], axis=1)
-            ln = np.linalg.norm(n, axis=1)
-            valid = ln > 0
-            n = n / np.where(valid, ln, 1.0)[:, None]
-            pa = np.einsum("mkj,mj->mk", a, n)
-            pb = np.einsum("mkj,mj->mk", b, n)
-            gap = np.minimum(pa.max(1), pb.max(1)) - np.maximum(pa.min(1), pb.min(1))
-            apart |= valid & (gap <= eps)
-    return ~apart
+    p = np.asarray(p, dtype=np.float64)
+    q = np.asarray(q, dtype=np.float64)
+    m = max(len(p), len(q))
+    apart = np.zeros(m, dtype=bool)
+    for poly in (p, q):
+        side = np.roll(poly, -1, axis=1) - poly                            # (m, k, 2)
+        nx, ny = side[..., 1], -side[..., 0]
+        ln = np.hypot(nx, ny)
+        valid = ln > 0
+        ln = np.where(valid, ln, 1.0)
+        nx, ny = (nx / ln)[..., None], (ny / ln)[..., None]               # (m, k, 1)
+        pa = p[:, None, :, 0] * nx + p[:, None, :, 1] * ny                 # (m, k, vertices of p)
+        qa = q[:, None, :, 0] * nx + q[:, None, :, 1] * ny
+        gap = np.minimum(pa.max(-1), qa.max(-1)) - np.maximum(pa.min(-1), qa.min(-1))
+        apart |= (valid & (gap <= eps)).any(axis=1)
+    return apart
+
+
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """Vertices of the convex hull of `points`, counter-clockwise (y up).
+
+    Points that span no area (fewer than three, collinear or coincident) are
+    returned as they are: their extents in every direction are those of the hull.
+
+    Parameters
+    ----------
+    points : (n, 2) float64
+
+    Returns
+    -------
+    (h, 2) float64
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if len(points) < 3:
+        return points
+    try:
+        return points[ConvexHull(points).vertices]
+    except QhullError:          # no area: every point is on the "hull"
+        return points
+
+
+# --- spatial hash -----------------------------------------------------------------------------
+# One uniform grid of square cells (side 1 / inv) over axis-aligned boxes (x0, y0, x1, y1),
+# kept in a plain dict {(ix, iy): [slot, ...]} and plain Python: the unfolding and the
+# optimizer insert and query single boxes in their innermost loops.
+
+
+def grid_cells(box, inv: float):
+    """The (ix, iy) cells a box (x0, y0, x1, y1) covers on a grid of cells 1 / inv wide."""
+    iy0, iy1 = math.floor(box[1] * inv), math.floor(box[3] * inv) + 1
+    for ix in range(math.floor(box[0] * inv), math.floor(box[2] * inv) + 1):
+        for iy in range(iy0, iy1):
+            yield ix, iy
+
+
+def grid_insert(grid: dict, slot: int, box, inv: float) -> None:
+    """Register `slot` with bounding box `box` in every cell it covers."""
+    for key in grid_cells(box, inv):
+        cell = grid.get(key)
+        if cell is None:
+            grid[key] = [slot]
+        else:
+            cell.append(slot)
+
+
+def grid_remove_last(grid: dict, slot: int, box, inv: float) -> None:
+    """Undo the latest :func:`grid_insert` of `slot` (it must be the last slot in its cells)."""
+    for key in grid_cells(box, inv):
+        cell = grid[key]
+        if cell and cell[-1] == slot:
+            cell.pop()
+        if not cell:
+            del grid[key]
+
+
+def grid_near(grid: dict, box, inv: float, boxes, eps: float, since: int = 0, skip: int = -1):
+    """Each slot (once) whose box, `boxes[slot]`, overlaps `box` by more than `eps` in x and y.
+
+    Only slots >= `since` other than `skip` are given (a caller that already tested
+    the earlier slots passes `since`).
+    """
+    bx0, by0, bx1, by1 = box
+    seen = set()
+    for key in grid_cells(box, inv):
+        for q in grid.get(key, ()):
+            if q < since or q == skip or q in seen:
+                continue
+            seen.add(q)
+            qb = boxes[q]
+            if qb[0] >= bx1 - eps or qb[2] <= bx0 + eps or qb[1] >= by1 - eps or qb[3] <= by0 + eps:
+                continue
+            yield q

@@ -218,7 +218,7 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
 
     Returns the new template list and the seed faces of the templates merged.
     """
-    from ..geometry import find_fit_angle, triangle_pairs_overlap
+    from ..geometry import convex_apart, find_fit_angle
 
     n = mesh.n_faces
     owner = np.full(n, -1, np.int64)
@@ -251,7 +251,7 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
             moved = small.points @ rot.T + off                                 # (m, 3, 2)
             a = np.repeat(moved, len(host.faces), axis=0)
             b = np.tile(host.points, (len(moved), 1, 1))
-            if triangle_pairs_overlap(a, b, eps).any():
+            if not convex_apart(a, b, eps).all():
                 continue
             allpts = np.concatenate([host.points.reshape(-1, 2), moved.reshape(-1, 2)])
             if find_fit_angle(allpts, sheet.width, sheet.height) is None:

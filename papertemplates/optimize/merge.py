@@ -15,8 +15,8 @@ import random
 
 import numpy as np
 
-from ..geometry import find_fit_angle, triangles_overlap
-from ..unfold.embedding import seed_coords
+from ..geometry import convex_hull, find_fit_angle, grid_insert
+from ..unfold.embedding import grid_overlaps, seed_coords
 from .pieces import Context, Piece, tab_triangles
 
 #: priority lead of edges too short for a tab over every other edge
@@ -34,42 +34,8 @@ class _Island:
         x0, y0, x1, y1, x2, y2 = coords
         self.bbox = [(min(x0, x1, x2), min(y0, y1, y2), max(x0, x1, x2), max(y0, y1, y2))]
         self.grid = {}
-        self._grid_add(0, cell_inv)
+        grid_insert(self.grid, 0, self.bbox[0], cell_inv)
         self.pts = np.array(coords, dtype=np.float64).reshape(3, 2)
-
-    def _grid_add(self, slot, inv):
-        bx0, by0, bx1, by1 = self.bbox[slot]
-        grid = self.grid
-        for ix in range(math.floor(bx0 * inv), math.floor(bx1 * inv) + 1):
-            for iy in range(math.floor(by0 * inv), math.floor(by1 * inv) + 1):
-                cell = grid.get((ix, iy))
-                if cell is None:
-                    grid[(ix, iy)] = [slot]
-                else:
-                    cell.append(slot)
-
-
-def _hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull vertices of (m, 2) points (monotone chain; all points if degenerate)."""
-    if len(points) <= 8:
-        return points
-    p = points[np.lexsort((points[:, 1], points[:, 0]))]
-    pl = p.tolist()
-
-    def half(seq):
-        out = []
-        for q in seq:
-            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (q[1] - out[-2][1])
-                                     - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0])) <= 0:
-                out.pop()
-            out.append(q)
-        return out
-
-    lower, upper = half(pl), half(pl[::-1])
-    hull = lower[:-1] + upper[:-1]
-    if len(hull) < 3:
-        return points
-    return np.array(hull, dtype=np.float64)
 
 
 def edge_priorities(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: float = 0.05,
@@ -148,33 +114,15 @@ def kruskal(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: flo
         # overlap of B's moved faces with A's
         new_tri = []
         ok = True
-        grid, abox, atri = A.grid, A.bbox, A.tri
         for t in B.tri:
             x0, y0, x1, y1, x2, y2 = t
             m = (c * x0 - s * y0 + tx, s * x0 + c * y0 + ty, c * x1 - s * y1 + tx, s * x1 + c * y1 + ty,
                  c * x2 - s * y2 + tx, s * x2 + c * y2 + ty)
-            bx0, bx1 = min(m[0], m[2], m[4]), max(m[0], m[2], m[4])
-            by0, by1 = min(m[1], m[3], m[5]), max(m[1], m[3], m[5])
-            seen = set()
-            for ix in range(math.floor(bx0 * inv), math.floor(bx1 * inv) + 1):
-                for iy in range(math.floor(by0 * inv), math.floor(by1 * inv) + 1):
-                    for q in grid.get((ix, iy), ()):
-                        if q in seen:
-                            continue
-                        seen.add(q)
-                        qb = abox[q]
-                        if qb[0] >= bx1 - eps or qb[2] <= bx0 + eps or qb[1] >= by1 - eps or qb[3] <= by0 + eps:
-                            continue
-                        if triangles_overlap(m, atri[q], eps):
-                            ok = False
-                            break
-                    if not ok:
-                        break
-                if not ok:
-                    break
-            if not ok:
+            if grid_overlaps(m, A.grid, A.bbox, A.tri, inv, eps):
+                ok = False
                 break
-            new_tri.append((m, (bx0, by0, bx1, by1)))
+            new_tri.append((m, (min(m[0], m[2], m[4]), min(m[1], m[3], m[5]),
+                                max(m[0], m[2], m[4]), max(m[1], m[3], m[5]))))
         if not ok:
             continue
         if ctx.tabs is not None and not _slits_ok(ctx, A, B, new_tri, of, ia, fa, ka, fb, (c, s, tx, ty)):
@@ -188,11 +136,11 @@ def kruskal(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: flo
             A.faces.append(face)
             A.slot_of[face] = slot
             A.parent.append(par + base if par >= 0 else -2)
-            A._grid_add(slot, inv)
+            grid_insert(A.grid, slot, box, inv)
             of[face] = ia
         # re-root B's tree at fb, hanging from fa (parents must be folds: reverse the path root..fb)
         _reroot(A, base, A.slot_of[fb], A.slot_of[fa])
-        A.pts = _hull(allp)
+        A.pts = convex_hull(allp) if len(allp) > 8 else allp
         islands[ib] = None
 
     pieces = []
@@ -234,8 +182,6 @@ def _slits_ok(ctx: Context, A: _Island, B: _Island, new_tri, of, ia, fa, ka, fb,
 def _tab_clear(ctx: Context, A: _Island, B: _Island, coords, k, skip_a, skip_b, motion) -> bool:
     """Whether a smallest tab on side k of a face at `coords` (A's frame) clears A's faces but
     slot `skip_a` and B's faces but slot `skip_b` (B tested in its own frame)."""
-    from ..unfold.embedding import grid_overlaps
-
     c, s, tx, ty = motion
     inv, eps = ctx.inv, ctx.eps
     for t0, t1 in tab_triangles(coords, k, ctx.tabs):

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import find_fit_angle, triangles_overlap
+from ..geometry import convex_hull, find_fit_angle, grid_remove_last, triangles_overlap
 from ..mesh import Mesh
 from ..tolerance import TOL, Tolerance
 from ..unfold.embedding import bbox_of, embed, grid_insert, grid_overlaps, seed_coords
@@ -197,13 +197,11 @@ class Piece:
     @classmethod
     def from_points(cls, ctx: Context, faces, points, parent) -> "Piece":
         """A piece from a finished template: faces (k,), points (k, 3, 2) y up, parent (k,)."""
-        from .merge import _hull
-
         p = cls(ctx)
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 3, 2)
         flat = pts.reshape(-1, 2)
         # whether a point set fits depends on its convex hull alone
-        for x, y in _hull(flat).tolist():
+        for x, y in (convex_hull(flat) if len(flat) > 8 else flat).tolist():
             p.tracker.add(x, y)
         if not p.tracker.feasible:
             theta = find_fit_angle(flat, ctx.w + ctx.slack, ctx.h + ctx.slack)
@@ -312,14 +310,7 @@ class Piece:
         inv = self.ctx.inv
         while len(self.tri) > n:
             slot = len(self.tri) - 1
-            bx0, by0, bx1, by1 = self.bbox.pop()
-            for ix in range(math.floor(bx0 * inv), math.floor(bx1 * inv) + 1):
-                for iy in range(math.floor(by0 * inv), math.floor(by1 * inv) + 1):
-                    cell = self.grid[(ix, iy)]
-                    if cell and cell[-1] == slot:
-                        cell.pop()
-                    if not cell:
-                        del self.grid[(ix, iy)]
+            grid_remove_last(self.grid, slot, self.bbox.pop(), inv)
             self.tri.pop()
             del self.slot_of[self.order.pop()]
             self.parent.pop()

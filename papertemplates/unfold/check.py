@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import NetError
-from ..geometry import signed_area, triangle_pairs_overlap
+from ..geometry import convex_apart, signed_area
 from ..mesh import Mesh
 from ..tolerance import TOL, Tolerance
 from .metrics import compute_metrics, fold_mask
@@ -164,7 +164,7 @@ def overlapping_pairs(tri: np.ndarray, group: np.ndarray, eps: float) -> np.ndar
     a, b = pairs[:, 0], pairs[:, 1]
     boxes = (lo[a] < hi[b] - eps).all(1) & (lo[b] < hi[a] - eps).all(1)
     pairs = pairs[boxes]
-    hit = triangle_pairs_overlap(tri[pairs[:, 0]], tri[pairs[:, 1]], eps)
+    hit = ~convex_apart(tri[pairs[:, 0]], tri[pairs[:, 1]], eps)
     return pairs[hit]
 
 

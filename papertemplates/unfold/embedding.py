@@ -1,4 +1,5 @@
-"""Laying faces flat: the embedding formula of the paper's 2.2 and the overlap test on a spatial hash.
+"""Laying faces flat: the embedding formula of the paper's 2.2 and the overlap test on a spatial hash
+(the grid is :mod:`papertemplates.geometry`'s, re-exported here for the growth loops).
 
 Plain Python on tuples of six floats (x0, y0, x1, y1, x2, y2), one per face in its
 mesh vertex order: these run once or more per candidate face in the growth loops
@@ -9,7 +10,9 @@ from __future__ import annotations
 
 import math
 
-from ..geometry import triangles_overlap
+from ..geometry import grid_insert, grid_near, triangles_overlap
+
+__all__ = ["bbox_of", "embed", "grid_insert", "grid_overlaps", "seed_coords"]
 
 
 def seed_coords(sl_f):
@@ -66,35 +69,14 @@ def bbox_of(coords):
     return min(x0, x1, x2), min(y0, y1, y2), max(x0, x1, x2), max(y0, y1, y2)
 
 
-def grid_insert(grid: dict, slot: int, box, inv: float) -> None:
-    """Register triangle `slot` with bounding box `box` in every cell (size 1/inv) it covers."""
-    for ix in range(math.floor(box[0] * inv), math.floor(box[2] * inv) + 1):
-        for iy in range(math.floor(box[1] * inv), math.floor(box[3] * inv) + 1):
-            cell = grid.get((ix, iy))
-            if cell is None:
-                grid[(ix, iy)] = [slot]
-            else:
-                cell.append(slot)
-
-
 def grid_overlaps(coords, grid: dict, bbox: list, tri: list, inv: float, eps: float,
                   skip: int = -1, since: int = 0) -> bool:
     """Whether triangle `coords` overlaps (2.3, separating axes) a registered triangle.
 
-    Only triangles in the cells its bounding box covers are tested, and of those only
-    slots >= `since` (the ones added after an earlier test) other than `skip`.
+    Only triangles in the cells its bounding box covers are tested (:func:`grid_near`), and
+    of those only slots >= `since` (the ones added after an earlier test) other than `skip`.
     """
-    bx0, by0, bx1, by1 = bbox_of(coords)
-    seen = set()
-    for ix in range(math.floor(bx0 * inv), math.floor(bx1 * inv) + 1):
-        for iy in range(math.floor(by0 * inv), math.floor(by1 * inv) + 1):
-            for q in grid.get((ix, iy), ()):
-                if q < since or q == skip or q in seen:
-                    continue
-                seen.add(q)
-                qb = bbox[q]
-                if qb[0] >= bx1 - eps or qb[2] <= bx0 + eps or qb[1] >= by1 - eps or qb[3] <= by0 + eps:
-                    continue
-                if triangles_overlap(coords, tri[q], eps):
-                    return True
+    for q in grid_near(grid, bbox_of(coords), inv, bbox, eps, since, skip):
+        if triangles_overlap(coords, tri[q], eps):
+            return True
     return False

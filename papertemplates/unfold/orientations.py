@@ -25,10 +25,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import SheetError
-from ..geometry import find_fit_angle
+from ..geometry import convex_hull, find_fit_angle
 
 MODES = ("paper", "full", "exact")
 
@@ -99,12 +98,7 @@ class OrientationTracker:
         """Convex hull of the template's vertices (extents depend on nothing else), cached."""
         if self._hull_n != len(self.points):
             pts = np.array(self.points)
-            self._hull = pts
-            if len(pts) > 8:
-                try:
-                    self._hull = pts[ConvexHull(pts).vertices]
-                except QhullError:  # collinear or coincident points: keep them all
-                    pass
+            self._hull = convex_hull(pts) if len(pts) > 8 else pts
             self._hull_n = len(self.points)
         return self._hull
 
