@@ -76,9 +76,8 @@ def rasterise(geom, angle: float, pixel: float, grow: float | None = None):
     mh = max(1, int(math.ceil((maxy - miny) / pixel)))
     xs = minx + (np.arange(mw) + 0.5) * pixel
     ys = miny + (np.arange(mh) + 0.5) * pixel
-    gx, gy = np.meshgrid(xs, ys)
     shapely.prepare(g)
-    mask = shapely.intersects_xy(g, gx.ravel(), gy.ravel()).reshape(mh, mw)
+    mask = shapely.intersects_xy(g, np.tile(xs, mh), np.repeat(ys, mw)).reshape(mh, mw)
     return mask, minx, miny
 
 
@@ -101,8 +100,9 @@ class RasterPacker:
         self.free: list[int] = []
         self._fft: list[np.ndarray | None] = []
         self._spans: list[list[np.ndarray] | None] = []
-        self._rooms: list[np.ndarray | None] = []
+        self._rooms: list[list | None] = []
         self._cores: list[int | None] = []
+        self._longest: list[tuple[int, int] | None] = []
 
     def _sheet_core(self, s) -> int:
         """Largest chessboard distance from an occupied pixel or the edge over sheet s's free pixels."""
@@ -110,24 +110,35 @@ class RasterPacker:
             self._cores[s] = _core(~self.sheets[s])
         return self._cores[s]
 
-    def _sheet_rooms(self, s):
-        """(c, 3) int: pixel count, height, width of each free region of sheet s (8-connected)."""
+    def _sheet_longest(self, s) -> tuple[int, int]:
+        """Longest run of free pixels in a row and in a column of sheet s."""
+        if self._longest[s] is None:
+            free = ~self.sheets[s]
+            self._longest[s] = (_longest_run(free), _longest_run(free.T))
+        return self._longest[s]
+
+    def _sheet_rooms(self, s) -> list[tuple[int, int, int]]:
+        """(pixel count, height, width) of each free region of sheet s (8-connected), largest first."""
         if self._rooms[s] is None:
             free = ~self.sheets[s]
             lab, n = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
             if n == 0:
-                self._rooms[s] = np.zeros((0, 3), dtype=np.int64)
+                self._rooms[s] = []
             else:
                 sizes = np.bincount(lab.ravel(), minlength=n + 1)[1:]
                 boxes = ndimage.find_objects(lab)
-                hw = np.array([[b[0].stop - b[0].start, b[1].stop - b[1].start] for b in boxes], dtype=np.int64)
-                self._rooms[s] = np.column_stack([sizes, hw])
+                rooms = [(int(c), b[0].stop - b[0].start, b[1].stop - b[1].start) for c, b in zip(sizes, boxes)]
+                self._rooms[s] = sorted(rooms, reverse=True)
         return self._rooms[s]
 
     def _may_fit(self, s, count, mh, mw) -> bool:
         """A free region of sheet s could hold a connected raster of `count` pixels, mh x mw."""
-        rooms = self._sheet_rooms(s)
-        return bool(((rooms[:, 0] >= count) & (rooms[:, 1] >= mh) & (rooms[:, 2] >= mw)).any())
+        for c, h, w in self._sheet_rooms(s):
+            if c < count:
+                return False             # the rest are smaller still
+            if h >= mh and w >= mw:
+                return True
+        return False
 
     def _sheet_fft(self, s):
         if self._fft[s] is None:
@@ -145,8 +156,11 @@ class RasterPacker:
             self._spans[s] = levels
         return self._spans[s]
 
-    def _spot(self, s: int, mask: np.ndarray, cache: dict, r: int):
-        """Top-most, then left-most (dj, di) where mask fits on sheet s, or None."""
+    def _spot(self, s: int, mask: np.ndarray, cache: dict, r: int, last_row: int | None = None):
+        """Top-most, then left-most (dj, di) where mask fits on sheet s, or None.
+
+        last_row : look no lower than this row (a spot found at another rotation is as good)
+        """
         mh, mw = mask.shape
         if mh > self.nh or mw > self.nw:
             return None
@@ -155,32 +169,46 @@ class RasterPacker:
             return 0, 0
         runs = cache.get(("runs", r))
         if runs is None:
-            runs = cache[("runs", r)] = _row_runs(mask)
+            runs = _row_runs(mask)
+            # longest runs first: they rule most offsets out, so a full sheet is seen early
+            runs = cache[("runs", r)] = runs[np.argsort(-runs[:, 2], kind="stable")].tolist()
+            cache[("longest", r)] = (runs[0][2] if runs else 0, _longest_run(mask.T))
+        # a row (column) of the raster needs as long a free run in some row (column) of the sheet
+        long_row, long_col = cache[("longest", r)]
+        free_row, free_col = self._sheet_longest(s)
+        if long_row > free_row or long_col > free_col:
+            return None
+        rows = self.nh - mh + 1 if last_row is None else min(self.nh - mh + 1, last_row + 1)
         # both tests are exact; the run test costs one or two array ORs per run, the FFT a
         # fixed ~40 of them, so small rasters (most templates) take the runs
-        if 2 * len(runs) * (self.nh - mh + 1) * (self.nw - mw + 1) <= _FFT_COST * self.nh * self.nw:
-            hits = self._collisions_by_runs(s, runs, mh, mw)
+        if 2 * len(runs) * rows * (self.nw - mw + 1) <= _FFT_COST * self.nh * self.nw:
+            hits = self._collisions_by_runs(s, runs, mh, mw, rows)
         else:
-            hits = self._collisions_by_fft(s, mask, cache, r) > 0.5
+            hits = self._collisions_by_fft(s, mask, cache, r)[:rows] > 0.5
         first = int(np.argmin(hits))      # row-major: smallest row, then column
         if hits.flat[first]:
             return None
         dj, di = divmod(first, hits.shape[1])
         return dj, di
 
-    def _collisions_by_runs(self, s: int, runs: np.ndarray, mh: int, mw: int) -> np.ndarray:
-        """(nh - mh + 1, nw - mw + 1) bool: offsets at which a raster with these row runs meets
-        sheet s's occupied pixels (each run is the OR of two overlapping power-of-two spans)."""
+    def _collisions_by_runs(self, s: int, runs: list, mh: int, mw: int, h: int) -> np.ndarray:
+        """(h, nw - mw + 1) bool: offsets (of the first h rows) at which a raster with these row
+        runs meets sheet s's occupied pixels (each run is the OR of two overlapping power-of-two spans)."""
         levels = self._sheet_spans(s)
-        h, w = self.nh - mh + 1, self.nw - mw + 1
+        w = self.nw - mw + 1
         hits = np.zeros((h, w), dtype=bool)
-        for a, b, length in runs.tolist():
+        check = 1
+        for n, (a, b, length) in enumerate(runs, 1):
             k = length.bit_length() - 1
             level = levels[k]
             hits |= level[a:a + h, b:b + w]
             if length != 1 << k:
                 b2 = b + length - (1 << k)
                 hits |= level[a:a + h, b2:b2 + w]
+            if n == check:               # after 1, 2, 4, ... runs: stop once every offset is ruled out
+                if hits.all():
+                    break
+                check *= 2
         return hits
 
     def _collisions_by_fft(self, s: int, mask: np.ndarray, cache: dict, r: int) -> np.ndarray:
@@ -224,7 +252,7 @@ class RasterPacker:
                 m = mask(r)
                 if not self._may_fit(s, int(m.sum()), *m.shape) or cores[r] > self._sheet_core(s):
                     continue
-                spot = self._spot(s, m, cache, r)
+                spot = self._spot(s, m, cache, r, None if best is None else best[1][0])
                 if spot is not None and (best is None or spot < best[1]):
                     best = (r, spot)
                     if spot == (0, 0):
@@ -245,6 +273,7 @@ class RasterPacker:
                 self._spans.append(None)
                 self._rooms.append(None)
                 self._cores.append(None)
+                self._longest.append(None)
                 s = len(self.sheets) - 1
                 self._fill(s, m, 0, 0)
                 return s, r, 0, 0
@@ -258,10 +287,23 @@ class RasterPacker:
         self._spans[s] = None
         self._rooms[s] = None
         self._cores[s] = None
+        self._longest[s] = None
 
 
 #: what one FFT collision test costs, in array ORs over the sheet (measured: ~300 us against ~8 us)
 _FFT_COST = 40
+
+
+def _longest_run(mask: np.ndarray) -> int:
+    """Length of the longest run of True pixels in any row of `mask` (nh, nw) bool."""
+    if mask.size == 0 or not mask.any():
+        return 0
+    padded = np.zeros((mask.shape[0], mask.shape[1] + 2), dtype=np.int8)
+    padded[:, 1:-1] = mask
+    edges = np.diff(padded, axis=1)
+    _, starts = np.nonzero(edges == 1)
+    _, ends = np.nonzero(edges == -1)
+    return int((ends - starts).max())
 
 
 def _row_runs(mask: np.ndarray) -> np.ndarray:
