@@ -165,6 +165,27 @@ def triangles_overlap(p, q, eps: float) -> bool:
     return True
 
 
+def polygons_apart(p: list, q: list, eps: float) -> bool:
+    """:func:`convex_apart` for one pair, in plain Python (for loops that test one pair at a time
+    and mostly stop at the first axis). p, q : lists of (x, y), convex, either winding."""
+    for poly in (p, q):
+        n = len(poly)
+        for i in range(n):
+            x0, y0 = poly[i]
+            x1, y1 = poly[(i + 1) % n]
+            nx, ny = y1 - y0, x0 - x1
+            ln = math.hypot(nx, ny)
+            if ln == 0.0:
+                continue
+            nx /= ln
+            ny /= ln
+            pa = [x * nx + y * ny for x, y in p]
+            qa = [x * nx + y * ny for x, y in q]
+            if min(max(pa), max(qa)) - max(min(pa), min(qa)) <= eps:
+                return True
+    return False
+
+
 def convex_apart(p: np.ndarray, q: np.ndarray, eps: float) -> np.ndarray:
     """Separating-axis test for many pairs of convex polygons at once.
 
@@ -173,7 +194,8 @@ def convex_apart(p: np.ndarray, q: np.ndarray, eps: float) -> np.ndarray:
     side or at a corner are apart). Zero-length sides give no axis, so a polygon
     may repeat a vertex to pad it to a common vertex count (a triangle as four
     points), and a degenerate one is apart only where some axis separates it.
-    :func:`triangles_overlap` is the same test, scalar, for hot loops.
+    :func:`polygons_apart` is the same test for one pair and :func:`triangles_overlap` the
+    same for two triangles, unrolled, both in plain Python for hot loops.
 
     Parameters
     ----------
@@ -187,19 +209,18 @@ def convex_apart(p: np.ndarray, q: np.ndarray, eps: float) -> np.ndarray:
     p = np.asarray(p, dtype=np.float64)
     q = np.asarray(q, dtype=np.float64)
     m = max(len(p), len(q))
-    apart = np.zeros(m, dtype=bool)
-    for poly in (p, q):
-        side = np.roll(poly, -1, axis=1) - poly                            # (m, k, 2)
-        nx, ny = side[..., 1], -side[..., 0]
-        ln = np.hypot(nx, ny)
-        valid = ln > 0
-        ln = np.where(valid, ln, 1.0)
-        nx, ny = (nx / ln)[..., None], (ny / ln)[..., None]               # (m, k, 1)
-        pa = p[:, None, :, 0] * nx + p[:, None, :, 1] * ny                 # (m, k, vertices of p)
-        qa = q[:, None, :, 0] * nx + q[:, None, :, 1] * ny
-        gap = np.minimum(pa.max(-1), qa.max(-1)) - np.maximum(pa.min(-1), qa.min(-1))
-        apart |= (valid & (gap <= eps)).any(axis=1)
-    return apart
+    # every side of both polygons gives an axis: (m, k + l)
+    sides = [np.broadcast_to(poly[:, np.r_[1:poly.shape[1], 0]] - poly, (m, poly.shape[1], 2)) for poly in (p, q)]
+    side = np.concatenate(sides, axis=1)                                    # (m, k + l, 2)
+    nx, ny = side[..., 1], -side[..., 0]
+    ln = np.hypot(nx, ny)
+    valid = ln > 0
+    ln = np.where(valid, ln, 1.0)
+    nx, ny = (nx / ln)[..., None], (ny / ln)[..., None]                   # (m, k + l, 1)
+    pa = p[:, None, :, 0] * nx + p[:, None, :, 1] * ny                     # (m, k + l, k)
+    qa = q[:, None, :, 0] * nx + q[:, None, :, 1] * ny                     # (m, k + l, l)
+    gap = np.minimum(pa.max(-1), qa.max(-1)) - np.maximum(pa.min(-1), qa.min(-1))
+    return (valid & (gap <= eps)).any(axis=1)
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config.profile import TabsProfile
+from ..geometry import grid_insert, grid_near, polygons_apart
 from ..mesh import Mesh
 from .seams import EdgeRoles
 
@@ -48,26 +49,6 @@ def tab_size(polygon) -> tuple[float, float]:
     length = float(np.hypot(*base))
     n = np.array([-base[1], base[0]]) / max(length, 1e-300)
     return length, float(np.max(np.abs((p - p[0]) @ n)))
-
-
-def _sat_apart(p: list, q: list, eps: float) -> bool:
-    """Whether convex polygons p and q (lists of (x, y)) have disjoint interiors."""
-    for poly in (p, q):
-        n = len(poly)
-        for i in range(n):
-            x0, y0 = poly[i]
-            x1, y1 = poly[(i + 1) % n]
-            nx, ny = y1 - y0, x0 - x1
-            ln = math.hypot(nx, ny)
-            if ln == 0.0:
-                continue
-            nx /= ln
-            ny /= ln
-            pa = [x * nx + y * ny for x, y in p]
-            qa = [x * nx + y * ny for x, y in q]
-            if min(max(pa), max(qa)) - max(min(pa), min(qa)) <= eps:
-                return True
-    return False
 
 
 def _corner_conflict(cand: list, obstacle: list, eps: float) -> bool:
@@ -213,8 +194,8 @@ def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_poi
     n_seams = len(roles.seam_edge)
     if not tabs.enabled or n_seams == 0:
         return [], list(range(1, n_seams + 1)) if not tabs.enabled else []
-    # faces and placed tabs of every template in one grid, for the collision tests
-    obstacles = _Grid(max(tabs.width, float(np.median(mesh.edge_length)) if len(mesh.edge_length) else 1.0))
+    # faces and placed tabs of every template on one grid each, for the collision tests
+    obstacles = _Obstacles(max(tabs.width, float(np.median(mesh.edge_length)) if len(mesh.edge_length) else 1.0))
     lo_all, hi_all = face_points.min(axis=1), face_points.max(axis=1)
     for f in np.nonzero(mesh.area > 0)[0].tolist():
         obstacles.add(int(face_template[f]), face_points[f].tolist(), (*lo_all[f], *hi_all[f]), f)
@@ -263,54 +244,42 @@ def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_poi
     return out, sorted(tabless)
 
 
-class _Grid:
-    """Convex polygons (faces, tabs) per template in a uniform grid of square cells."""
+class _Obstacles:
+    """Faces and placed tabs (convex polygons as lists of points) on one spatial hash per template."""
 
     def __init__(self, cell: float):
         self.inv = 1.0 / cell
-        self.cells: dict[tuple[int, int, int], list[int]] = {}
-        self.polys: list[list] = []
+        self.grids: dict[int, dict] = {}
+        self.lists: list[list] = []
         self.boxes: list[tuple] = []
         self.face: list[int] = []
 
-    def _keys(self, t, box):
-        x0, y0, x1, y1 = box
-        inv = self.inv
-        for ix in range(math.floor(x0 * inv), math.floor(x1 * inv) + 1):
-            for iy in range(math.floor(y0 * inv), math.floor(y1 * inv) + 1):
-                yield (t, ix, iy)
-
     def add(self, t: int, poly: list, box: tuple, face: int) -> None:
-        k = len(self.polys)
-        self.polys.append(poly)
+        k = len(self.lists)
+        self.lists.append(poly)
         self.boxes.append(box)
         self.face.append(face)
-        for key in self._keys(t, box):
-            self.cells.setdefault(key, []).append(k)
+        grid_insert(self.grids.setdefault(t, {}), k, box, self.inv)
 
-    def near(self, t: int, box: tuple, eps: float):
-        x0, y0, x1, y1 = box
-        seen = set()
-        for key in self._keys(t, box):
-            for k in self.cells.get(key, ()):
-                if k in seen:
-                    continue
-                seen.add(k)
-                b = self.boxes[k]
-                if b[0] >= x1 - eps or b[2] <= x0 + eps or b[1] >= y1 - eps or b[3] <= y0 + eps:
-                    continue
+    def near(self, t: int, box: tuple, eps: float, face: int):
+        """Obstacles of template t whose boxes overlap `box`, except those of `face` itself."""
+        grid = self.grids.get(t)
+        if grid is None:
+            return
+        for k in grid_near(grid, box, self.inv, self.boxes, eps):
+            if self.face[k] != face:
                 yield k
 
 
-def _fits(cand: list, box: tuple, template: int, face: int, obstacles: _Grid, eps: float) -> bool:
-    """Whether tab `cand` on `face` collides with no face and no tab of its template."""
-    for k in obstacles.near(template, box, eps):
-        if obstacles.face[k] == face:
-            continue
-        other = obstacles.polys[k]
-        if not _sat_apart(cand, other, eps) or _corner_conflict(cand, other, eps):
-            return False
+def _fits(cand: list, box: tuple, template: int, face: int, obstacles: _Obstacles, eps: float) -> bool:
+    """Whether tab `cand` on `face` collides with no face and no tab of its template.
 
+    One tab at a time in plain Python: most tries fail on the first obstacle tested, which a
+    batched numpy test cannot exploit (it measured 4x slower here, see benchmarks/RESULTS.md)."""
+    for k in obstacles.near(template, box, eps, face):
+        other = obstacles.lists[k]
+        if not polygons_apart(cand, other, eps) or _corner_conflict(cand, other, eps):
+            return False
     return True
 
 
