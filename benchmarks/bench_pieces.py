@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 
 from papertemplates.config import load_profile  # noqa: E402
 from papertemplates.fabricate.tabs import tab_size  # noqa: E402
-from papertemplates.fabricate.tabs import _sat_apart  # noqa: E402
+from papertemplates.geometry import polygons_apart  # noqa: E402
 
 DATA = ROOT / "tests" / "data"
 MESHES = ["sphere56.obj", "bunny-mc1908.obj", "dino-mc5492.obj"]
@@ -58,7 +58,7 @@ def tab_overlaps(data: dict) -> int:
             for q in near.tolist():
                 if q == k or (owner[q] == ("face", tab_face)):
                     continue
-                if not _sat_apart(polys[k], polys[q], EPS):
+                if not polygons_apart(polys[k], polys[q], EPS):
                     bad += 1
                     break
     return bad
