@@ -193,7 +193,7 @@ def convex_apart(p: np.ndarray, q: np.ndarray, eps: float) -> np.ndarray:
     their projections overlap by at most `eps` (so polygons that touch along a
     side or at a corner are apart). Zero-length sides give no axis, so a polygon
     may repeat a vertex to pad it to a common vertex count (a triangle as four
-    points), and a degenerate one is apart only where some axis separates it.
+    points); a polygon no thicker than `eps` is apart from everything.
     :func:`polygons_apart` is the same test for one pair and :func:`triangles_overlap` the
     same for two triangles, unrolled, both in plain Python for hot loops.
 
