@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SheetError
-from ..geometry import find_fit_angle
+from ..geometry import convex_hull, find_fit_angle
 from .raster import RasterPacker, candidate_angles, grown, rasterise, rasterise_triangles
 
 #: default pixel of the packing grid, as a fraction of the area's longer side
@@ -197,7 +197,8 @@ class _HullArea:
         a = 0.5 * np.abs((tri[:, 1, 0] - tri[:, 0, 0]) * (tri[:, 2, 1] - tri[:, 0, 1])
                          - (tri[:, 1, 1] - tri[:, 0, 1]) * (tri[:, 2, 0] - tri[:, 0, 0]))
         self.area = float(a.sum())
-        self.hull = shapely.MultiPoint(tri.reshape(-1, 2)).convex_hull
+        hull = convex_hull(tri.reshape(-1, 2))
+        self.hull = shapely.Polygon(hull) if len(hull) >= 3 else shapely.MultiPoint(hull).convex_hull
 
 
 def pack_net(net, gap: float | None = None, pixel: float | None = None, one_per_sheet: bool = False):
