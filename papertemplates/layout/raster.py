@@ -233,9 +233,12 @@ class RasterPacker:
             if r not in made:
                 m = masks[r]
                 made[r] = m() if callable(m) else m
-                if r not in cores:
-                    cores[r] = _core(made[r])
             return made[r]
+
+        def core(r):
+            if r not in cores:
+                cores[r] = _core(made[r])
+            return cores[r]
 
         cores: dict = {}
         if bounds is None:
@@ -250,7 +253,7 @@ class RasterPacker:
                 if not self._may_fit(s, *bounds[r]):
                     continue
                 m = mask(r)
-                if not self._may_fit(s, int(m.sum()), *m.shape) or cores[r] > self._sheet_core(s):
+                if not self._may_fit(s, int(m.sum()), *m.shape) or core(r) > self._sheet_core(s):
                     continue
                 spot = self._spot(s, m, cache, r, None if best is None else best[1][0])
                 if spot is not None and (best is None or spot < best[1]):
@@ -326,7 +329,11 @@ def _core(mask: np.ndarray) -> int:
         return 0
     padded = np.zeros((mask.shape[0] + 2, mask.shape[1] + 2), dtype=bool)
     padded[1:-1, 1:-1] = mask
-    return int(ndimage.distance_transform_cdt(padded, metric="chessboard").max())
+    return int(ndimage.distance_transform_cdt(padded, metric=_CHESSBOARD).max())
+
+
+#: the chessboard metric's structure, made once (scipy would build it on every call)
+_CHESSBOARD = np.ones((3, 3), dtype=bool)
 
 
 def rasterise_triangles(tri: np.ndarray, angle: float, pixel: float, grow: float):
