@@ -196,19 +196,25 @@ class RasterPacker:
         runs meets sheet s's occupied pixels (each run is the OR of two overlapping power-of-two spans)."""
         levels = self._sheet_spans(s)
         w = self.nw - mw + 1
-        hits = np.zeros((h, w), dtype=bool)
+        hits = None
         check = 1
         for n, (a, b, length) in enumerate(runs, 1):
             k = length.bit_length() - 1
             level = levels[k]
-            hits |= level[a:a + h, b:b + w]
+            span = level[a:a + h, b:b + w]
             if length != 1 << k:
                 b2 = b + length - (1 << k)
-                hits |= level[a:a + h, b2:b2 + w]
+                span = span | level[a:a + h, b2:b2 + w]
+            if hits is None:
+                hits = span if span.base is None else span.copy()    # a new array, never the table
+            else:
+                hits |= span
             if n == check:               # after 1, 2, 4, ... runs: stop once every offset is ruled out
                 if hits.all():
                     break
                 check *= 2
+        if hits is None:
+            return np.zeros((h, w), dtype=bool)
         return hits
 
     def _collisions_by_fft(self, s: int, mask: np.ndarray, cache: dict, r: int) -> np.ndarray:
