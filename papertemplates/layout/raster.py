@@ -11,8 +11,9 @@ the pixel size; the pixel size only trades density for time.
 
 Placement is first fit by decreasing area: each shape goes on the first sheet
 where some candidate rotation has a free spot, at the top-most, then left-most
-free spot (an FFT correlation of the sheet's occupancy with the shape's raster
-finds all free spots at once).
+free spot. All free spots of a raster are found at once and exactly: from its
+row runs against a table of the sheet's occupied spans (small rasters), or from an
+FFT correlation of the sheet's occupancy with the raster (large ones).
 """
 
 from __future__ import annotations
@@ -84,9 +85,10 @@ def rasterise(geom, angle: float, pixel: float, grow: float | None = None):
 class RasterPacker:
     """Sheets of nw x nh pixels filled shape by shape.
 
-    Collisions of a shape with a sheet at every offset come from one FFT
-    correlation; each sheet's transform is kept until the sheet changes and each
-    raster's transform is made once, so a test costs one inverse transform.
+    Collisions of a shape with a sheet at every offset come from the raster's row
+    runs ORed over the sheet's span table (one or two array ORs a run), or for large
+    rasters from one FFT correlation; each sheet's table, transform, free regions,
+    core and longest free runs are kept until the sheet changes.
     """
 
     def __init__(self, width: float, height: float, pixel: float):
