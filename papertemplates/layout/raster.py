@@ -11,8 +11,9 @@ the pixel size; the pixel size only trades density for time.
 
 Placement is first fit by decreasing area: each shape goes on the first sheet
 where some candidate rotation has a free spot, at the top-most, then left-most
-free spot (an FFT correlation of the sheet's occupancy with the shape's raster
-finds all free spots at once).
+free spot. All free spots of a raster are found at once and exactly: from its
+row runs against a table of the sheet's occupied spans (small rasters), or from an
+FFT correlation of the sheet's occupancy with the raster (large ones).
 """
 
 from __future__ import annotations
@@ -53,43 +54,57 @@ def candidate_angles(geom, fit_angle: float | None, extra: int = 4) -> list[floa
     return uniq
 
 
-def rasterise(geom, angle: float, pixel: float, grow: float):
+def grown(geom, grow: float):
+    """`geom` grown by `grow` (the raster's reach), once per shape: growing commutes with turning."""
+    with np.errstate(invalid="ignore"):      # GEOS meets degenerate slivers; the result still covers them
+        return geom.buffer(grow, quad_segs=4)
+
+
+def rasterise(geom, angle: float, pixel: float, grow: float | None = None):
     """Conservative raster of `geom` turned by `angle` and grown by `grow`.
+
+    With ``grow=None`` `geom` is already grown (:func:`grown`), so a shape tried at
+    many angles is buffered once.
 
     Returns (mask (mh, mw) bool, x0, y0): pixel (j, i) has its centre at
     (x0 + (i + 0.5) pixel, y0 + (j + 0.5) pixel) in the turned frame.
     """
-    with np.errstate(invalid="ignore"):      # GEOS meets degenerate slivers; the result still covers them
-        g = affinity.rotate(geom, angle, origin=(0.0, 0.0), use_radians=True).buffer(grow, quad_segs=4)
+    if grow is not None:
+        geom = grown(geom, grow)
+    g = affinity.rotate(geom, angle, origin=(0.0, 0.0), use_radians=True)
     minx, miny, maxx, maxy = g.bounds
     mw = max(1, int(math.ceil((maxx - minx) / pixel)))
     mh = max(1, int(math.ceil((maxy - miny) / pixel)))
     xs = minx + (np.arange(mw) + 0.5) * pixel
     ys = miny + (np.arange(mh) + 0.5) * pixel
-    gx, gy = np.meshgrid(xs, ys)
     shapely.prepare(g)
-    mask = shapely.intersects_xy(g, gx.ravel(), gy.ravel()).reshape(mh, mw)
+    mask = shapely.intersects_xy(g, np.tile(xs, mh), np.repeat(ys, mw)).reshape(mh, mw)
     return mask, minx, miny
 
 
 class RasterPacker:
     """Sheets of nw x nh pixels filled shape by shape.
 
-    Collisions of a shape with a sheet at every offset come from one FFT
-    correlation; each sheet's transform is kept until the sheet changes and each
-    raster's transform is made once, so a test costs one inverse transform.
+    Collisions of a shape with a sheet at every offset come from the raster's row
+    runs ORed over the sheet's span table (one or two array ORs a run), or for large
+    rasters from one FFT correlation; each sheet's table, transform, free regions,
+    core and longest free runs are kept until the sheet changes.
     """
 
     def __init__(self, width: float, height: float, pixel: float):
         self.pixel = pixel
         self.nw = max(1, int(math.floor(width / pixel + 1e-9)))
         self.nh = max(1, int(math.floor(height / pixel + 1e-9)))
-        self.shape = (sfft.next_fast_len(2 * self.nh, real=True), sfft.next_fast_len(2 * self.nw, real=True))
+        # a circular correlation of period >= the sheet's size already gives every offset at which
+        # the raster lies wholly inside the sheet without wrap-around (no zero padding to 2x needed)
+        self.shape = (sfft.next_fast_len(self.nh, real=True), sfft.next_fast_len(self.nw, real=True))
         self.sheets: list[np.ndarray] = []
         self.free: list[int] = []
         self._fft: list[np.ndarray | None] = []
-        self._rooms: list[np.ndarray | None] = []
+        self._spans: list[list[np.ndarray] | None] = []
+        self._rooms: list[list | None] = []
         self._cores: list[int | None] = []
+        self._longest: list[tuple[int, int] | None] = []
 
     def _sheet_core(self, s) -> int:
         """Largest chessboard distance from an occupied pixel or the edge over sheet s's free pixels."""
@@ -97,48 +112,121 @@ class RasterPacker:
             self._cores[s] = _core(~self.sheets[s])
         return self._cores[s]
 
-    def _sheet_rooms(self, s):
-        """(c, 3) int: pixel count, height, width of each free region of sheet s (8-connected)."""
+    def _sheet_longest(self, s) -> tuple[int, int]:
+        """Longest run of free pixels in a row and in a column of sheet s."""
+        if self._longest[s] is None:
+            free = ~self.sheets[s]
+            self._longest[s] = (_longest_run(free), _longest_run(free.T))
+        return self._longest[s]
+
+    def _sheet_rooms(self, s) -> list[tuple[int, int, int]]:
+        """(pixel count, height, width) of each free region of sheet s (8-connected), largest first."""
         if self._rooms[s] is None:
             free = ~self.sheets[s]
             lab, n = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
             if n == 0:
-                self._rooms[s] = np.zeros((0, 3), dtype=np.int64)
+                self._rooms[s] = []
             else:
                 sizes = np.bincount(lab.ravel(), minlength=n + 1)[1:]
                 boxes = ndimage.find_objects(lab)
-                hw = np.array([[b[0].stop - b[0].start, b[1].stop - b[1].start] for b in boxes], dtype=np.int64)
-                self._rooms[s] = np.column_stack([sizes, hw])
+                rooms = [(int(c), b[0].stop - b[0].start, b[1].stop - b[1].start) for c, b in zip(sizes, boxes)]
+                self._rooms[s] = sorted(rooms, reverse=True)
         return self._rooms[s]
 
     def _may_fit(self, s, count, mh, mw) -> bool:
         """A free region of sheet s could hold a connected raster of `count` pixels, mh x mw."""
-        rooms = self._sheet_rooms(s)
-        return bool(((rooms[:, 0] >= count) & (rooms[:, 1] >= mh) & (rooms[:, 2] >= mw)).any())
+        for c, h, w in self._sheet_rooms(s):
+            if c < count:
+                return False             # the rest are smaller still
+            if h >= mh and w >= mw:
+                return True
+        return False
 
     def _sheet_fft(self, s):
         if self._fft[s] is None:
             self._fft[s] = sfft.rfft2(self.sheets[s].astype(np.float32), s=self.shape)
         return self._fft[s]
 
-    def _spot(self, s: int, mask: np.ndarray, cache: dict, r: int):
-        """Top-most, then left-most (dj, di) where mask fits on sheet s, or None."""
+    def _sheet_spans(self, s) -> list[np.ndarray]:
+        """Sheet s's run table: level k, (nh, nw - 2**k + 1) bool, says whether any of the 2**k
+        pixels from (j, i) rightwards is occupied."""
+        if self._spans[s] is None:
+            levels = [self.sheets[s]]
+            while 2 ** len(levels) <= self.nw:
+                prev, half = levels[-1], 2 ** (len(levels) - 1)
+                levels.append(prev[:, :-half] | prev[:, half:])
+            self._spans[s] = levels
+        return self._spans[s]
+
+    def _spot(self, s: int, mask: np.ndarray, cache: dict, r: int, last_row: int | None = None):
+        """Top-most, then left-most (dj, di) where mask fits on sheet s, or None.
+
+        last_row : look no lower than this row (a spot found at another rotation is as good)
+        """
         mh, mw = mask.shape
         if mh > self.nh or mw > self.nw:
             return None
         occ = self.sheets[s]
         if not occ.any():
             return 0, 0
+        runs = cache.get(("runs", r))
+        if runs is None:
+            runs = _row_runs(mask)
+            # longest runs first: they rule most offsets out, so a full sheet is seen early
+            runs = cache[("runs", r)] = runs[np.argsort(-runs[:, 2], kind="stable")].tolist()
+            cache[("longest", r)] = (runs[0][2] if runs else 0, _longest_run(mask.T))
+        # a row (column) of the raster needs as long a free run in some row (column) of the sheet
+        long_row, long_col = cache[("longest", r)]
+        free_row, free_col = self._sheet_longest(s)
+        if long_row > free_row or long_col > free_col:
+            return None
+        rows = self.nh - mh + 1 if last_row is None else min(self.nh - mh + 1, last_row + 1)
+        # both tests are exact; the run test costs one or two array ORs per run, the FFT a
+        # fixed ~40 of them, so small rasters (most templates) take the runs
+        if 2 * len(runs) * rows * (self.nw - mw + 1) <= _FFT_COST * self.nh * self.nw:
+            hits = self._collisions_by_runs(s, runs, mh, mw, rows)
+        else:
+            hits = self._collisions_by_fft(s, mask, cache, r)[:rows] > 0.5
+        first = int(np.argmin(hits))      # row-major: smallest row, then column
+        if hits.flat[first]:
+            return None
+        dj, di = divmod(first, hits.shape[1])
+        return dj, di
+
+    def _collisions_by_runs(self, s: int, runs: list, mh: int, mw: int, h: int) -> np.ndarray:
+        """(h, nw - mw + 1) bool: offsets (of the first h rows) at which a raster with these row
+        runs meets sheet s's occupied pixels (each run is the OR of two overlapping power-of-two spans)."""
+        levels = self._sheet_spans(s)
+        w = self.nw - mw + 1
+        hits = None
+        check = 1
+        for n, (a, b, length) in enumerate(runs, 1):
+            k = length.bit_length() - 1
+            level = levels[k]
+            span = level[a:a + h, b:b + w]
+            if length != 1 << k:
+                b2 = b + length - (1 << k)
+                span = span | level[a:a + h, b2:b2 + w]
+            if hits is None:
+                hits = span if span.base is None else span.copy()    # a new array, never the table
+            else:
+                hits |= span
+            if n == check:               # after 1, 2, 4, ... runs: stop once every offset is ruled out
+                if hits.all():
+                    break
+                check *= 2
+        if hits is None:
+            return np.zeros((h, w), dtype=bool)
+        return hits
+
+    def _collisions_by_fft(self, s: int, mask: np.ndarray, cache: dict, r: int) -> np.ndarray:
+        """(nh - mh + 1, nw - mw + 1) float: count of the raster's pixels on occupied ones per offset."""
+        mh, mw = mask.shape
         mf = cache.get(r)
         if mf is None:
             mf = cache[r] = sfft.rfft2(mask[::-1, ::-1].astype(np.float32), s=self.shape)
         conv = sfft.irfft2(self._sheet_fft(s) * mf, s=self.shape)
-        hits = conv[mh - 1:self.nh, mw - 1:self.nw]
-        free = np.argwhere(hits < 0.5)
-        if len(free) == 0:
-            return None
-        dj, di = free[0]                  # argwhere is row-major: smallest row, then column
-        return int(dj), int(di)
+        return conv[mh - 1:self.nh, mw - 1:self.nw]
 
     def place(self, masks, new_sheet_ok: bool = True, bounds=None):
         """Place one shape given its rasters per rotation; returns (sheet, rotation index, dj, di) or None.
@@ -153,9 +241,12 @@ class RasterPacker:
             if r not in made:
                 m = masks[r]
                 made[r] = m() if callable(m) else m
-                if r not in cores:
-                    cores[r] = _core(made[r])
             return made[r]
+
+        def core(r):
+            if r not in cores:
+                cores[r] = _core(made[r])
+            return cores[r]
 
         cores: dict = {}
         if bounds is None:
@@ -170,9 +261,9 @@ class RasterPacker:
                 if not self._may_fit(s, *bounds[r]):
                     continue
                 m = mask(r)
-                if not self._may_fit(s, int(m.sum()), *m.shape) or cores[r] > self._sheet_core(s):
+                if not self._may_fit(s, int(m.sum()), *m.shape) or core(r) > self._sheet_core(s):
                     continue
-                spot = self._spot(s, m, cache, r)
+                spot = self._spot(s, m, cache, r, None if best is None else best[1][0])
                 if spot is not None and (best is None or spot < best[1]):
                     best = (r, spot)
                     if spot == (0, 0):
@@ -190,8 +281,10 @@ class RasterPacker:
                 self.sheets.append(np.zeros((self.nh, self.nw), dtype=bool))
                 self.free.append(self.nh * self.nw)
                 self._fft.append(None)
+                self._spans.append(None)
                 self._rooms.append(None)
                 self._cores.append(None)
+                self._longest.append(None)
                 s = len(self.sheets) - 1
                 self._fill(s, m, 0, 0)
                 return s, r, 0, 0
@@ -202,8 +295,36 @@ class RasterPacker:
         self.sheets[s][dj:dj + mh, di:di + mw] |= mask
         self.free[s] -= int(mask.sum())
         self._fft[s] = None
+        self._spans[s] = None
         self._rooms[s] = None
         self._cores[s] = None
+        self._longest[s] = None
+
+
+#: what one FFT collision test costs, in array ORs over the sheet (measured: ~300 us against ~8 us)
+_FFT_COST = 40
+
+
+def _longest_run(mask: np.ndarray) -> int:
+    """Length of the longest run of True pixels in any row of `mask` (nh, nw) bool."""
+    if mask.size == 0 or not mask.any():
+        return 0
+    padded = np.zeros((mask.shape[0], mask.shape[1] + 2), dtype=np.int8)
+    padded[:, 1:-1] = mask
+    edges = np.diff(padded, axis=1)
+    _, starts = np.nonzero(edges == 1)
+    _, ends = np.nonzero(edges == -1)
+    return int((ends - starts).max())
+
+
+def _row_runs(mask: np.ndarray) -> np.ndarray:
+    """(k, 3) int64: row, first column and length of every run of True pixels in each row of `mask`."""
+    padded = np.zeros((mask.shape[0], mask.shape[1] + 2), dtype=np.int8)
+    padded[:, 1:-1] = mask
+    edges = np.diff(padded, axis=1)
+    rows, starts = np.nonzero(edges == 1)
+    _, ends = np.nonzero(edges == -1)        # row-major like the starts, so they pair up
+    return np.column_stack([rows, starts, ends - starts]).astype(np.int64)
 
 
 def _core(mask: np.ndarray) -> int:
@@ -214,8 +335,13 @@ def _core(mask: np.ndarray) -> int:
     """
     if not mask.any():
         return 0
-    padded = np.pad(mask, 1)
-    return int(ndimage.distance_transform_cdt(padded, metric="chessboard").max())
+    padded = np.zeros((mask.shape[0] + 2, mask.shape[1] + 2), dtype=bool)
+    padded[1:-1, 1:-1] = mask
+    return int(ndimage.distance_transform_cdt(padded, metric=_CHESSBOARD).max())
+
+
+#: the chessboard metric's structure, made once (scipy would build it on every call)
+_CHESSBOARD = np.ones((3, 3), dtype=bool)
 
 
 def rasterise_triangles(tri: np.ndarray, angle: float, pixel: float, grow: float):
