@@ -185,7 +185,7 @@ def _one_per_sheet(shapes, width, height, rotate, origin) -> list[Placement]:
         dx = origin[0] + (width - bw) / 2 - x0
         dy = origin[1] + (height - bh) / 2 - y0
         placements[i] = Placement(k, float(th), (float(dx), float(dy)))
-    return placements
+    return [p for p in placements if p is not None]
 
 
 class _HullArea:
@@ -226,14 +226,15 @@ def pack_net(net, gap: float | None = None, pixel: float | None = None, one_per_
         keep = [Placement(0, 0.0, (0.0, 0.0)) for _ in net.templates]
         placed = _pack_shapes(geoms, points, w, h, gap, True, (0.0, 0.0), pixel, keep,
                               triangles=[t.points for t in net.templates])
-        templates = []
+        packed: list[Template] = []
         for t, p in zip(net.templates, placed):
             pts = p.apply(t.points)
             # rounding of the turn must not push a point past the sheet's edge
             pts[..., 0] = np.clip(pts[..., 0], 0.0, w)
             pts[..., 1] = np.clip(pts[..., 1], 0.0, h)
-            templates.append(Template(t.faces, pts, t.parent, int(p.sheet), float((t.rotation - p.rotation) % (2 * math.pi))))
-        templates = tuple(templates)
+            turn = float((t.rotation - p.rotation) % (2 * math.pi))
+            packed.append(Template(t.faces, pts, t.parent, int(p.sheet), turn))
+        templates = tuple(packed)
     sheets = len({t.sheet for t in templates})
     metrics = dataclasses.replace(net.metrics, sheets=sheets)
     settings = dict(net.settings)

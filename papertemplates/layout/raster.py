@@ -42,11 +42,11 @@ def candidate_angles(geom, fit_angle: float | None, extra: int = 4) -> list[floa
     if xy is not None and len(xy) >= 3:
         e = xy[1] - xy[0]
         base.append(-math.atan2(e[1], e[0]))
-    out = []
+    out: list[float] = []
     for b in base:
         out.extend(b + k * math.pi / 2 for k in range(4))
     out.extend(k * 2 * math.pi / extra for k in range(extra))
-    uniq = []
+    uniq: list[float] = []
     for a in out:
         a = a % (2 * math.pi)
         if all(min(abs(a - u), 2 * math.pi - abs(a - u)) > 1e-6 for u in uniq):

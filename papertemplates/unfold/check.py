@@ -40,9 +40,11 @@ def net_problems(mesh: Mesh, net: Net, tol: Tolerance = TOL, limit: int = 20) ->
         return problems
     count = np.bincount(all_faces, minlength=n)
     if (count == 0).any():
-        problems.append(f"{int((count == 0).sum())} faces are in no template, e.g. {np.nonzero(count == 0)[0][:limit].tolist()}")
+        problems.append(f"{int((count == 0).sum())} faces are in no template, "
+                        f"e.g. {np.nonzero(count == 0)[0][:limit].tolist()}")
     if (count > 1).any():
-        problems.append(f"{int((count > 1).sum())} faces are in several templates, e.g. {np.nonzero(count > 1)[0][:limit].tolist()}")
+        problems.append(f"{int((count > 1).sum())} faces are in several templates, "
+                        f"e.g. {np.nonzero(count > 1)[0][:limit].tolist()}")
     if problems:
         return problems
 
@@ -75,7 +77,8 @@ def net_problems(mesh: Mesh, net: Net, tol: Tolerance = TOL, limit: int = 20) ->
     outside = np.nonzero(((pts[..., 0] < -slack) | (pts[..., 0] > w + slack)
                           | (pts[..., 1] < -slack) | (pts[..., 1] > h + slack)).any(axis=1))[0]
     if len(outside):
-        problems.append(f"{len(outside)} faces lie partly outside their {net.sheet} sheet, e.g. {outside[:limit].tolist()}")
+        problems.append(f"{len(outside)} faces lie partly outside their {net.sheet} sheet, "
+                        f"e.g. {outside[:limit].tolist()}")
 
     # connected through folds
     joined, (f, _, g, _) = fold_mask(mesh, tmpl, pts, scale, tol)
@@ -100,7 +103,8 @@ def net_problems(mesh: Mesh, net: Net, tol: Tolerance = TOL, limit: int = 20) ->
     if r.sheets != m.sheets:
         problems.append(f"metrics say {r.sheets} sheets, the net uses {m.sheets}")
     if not np.isclose(r.boundary_length, m.boundary_length, rtol=1e-9, atol=1e-12):
-        problems.append(f"metrics say boundary length {r.boundary_length:.6g}, the cut edges sum to {m.boundary_length:.6g}")
+        problems.append(f"metrics say boundary length {r.boundary_length:.6g}, "
+                        f"the cut edges sum to {m.boundary_length:.6g}")
     return problems
 
 
