@@ -170,3 +170,51 @@ def test_build_order_glues_each_template_onto_an_earlier_one():
     for i in range(1, len(ordered)):
         nbrs = {int(owner[g]) for f in ordered[i].faces for g in mesh.neighbor[f] if g >= 0}
         assert any(j < i for j in nbrs), i
+
+
+def test_tracker_rollback_forgets_the_hull_of_points_it_dropped():
+    """The "finished template no longer fits its sheet" defect: the exact search's hull was
+    cached by point count only, so after a rollback the same count of *other* points reused
+    the old hull and a point that does not fit was accepted."""
+    from papertemplates.unfold.orientations import OrientationTracker, sample_orientations
+
+    # sheet 10 x 1; only the two axis orientations are sampled, so anything diagonal needs the
+    # exact search
+    t = OrientationTracker(sample_orientations("full", 1), 10.0, 1.0, True, 1e-9)
+    saved = t.state()
+    for i in range(9):                                            # a short diagonal sliver
+        t.add(0.15 * i + 0.05 * (i % 2), 0.15 * i)
+    assert not t.feasible
+    assert t.accepts(1.5, 1.5)                                    # exact search: hull of 9 points cached
+    t.restore(saved)
+    # nine other points: a 6 x 6 diagonal band (fits turned by 45 degrees only)
+    band = [(0.0, 0.0), (6.0, 6.0), (0.35, 0.0), (6.0, 5.65), (3.0, 3.0), (3.2, 3.0), (1.0, 1.2),
+            (5.0, 4.9), (2.0, 2.0)]
+    for x, y in band:
+        t.add(x, y)
+    assert not t.feasible
+    # (-4, -4) makes the band 14 long: no orientation of a 10 x 1 sheet holds it (the stale
+    # hull, the sliver, said it fits)
+    assert not t.accepts(-4.0, -4.0)
+    assert t.accepts(6.2, 6.1)                                    # along the band: still fits
+    t.add(6.2, 6.1)
+    theta = t.best_orientation()
+    pts = np.array(band + [(6.2, 6.1)])
+    c, s = math.cos(theta), math.sin(theta)
+    u, v = pts @ [c, s], pts @ [-s, c]
+    assert np.ptp(u) <= 10.0 + 1e-6 and np.ptp(v) <= 1.0 + 1e-6
+
+
+def test_optimizer_results_fit_after_rollbacks_on_a_simplified_bunny():
+    """Many rolled-back absorbs on a small mesh: every template's rotation holds it on the sheet."""
+    from papertemplates.simplify import simplify
+
+    profile = load_profile("a4-print", ["model.height=200mm"])
+    mesh = simplify(load_mesh(DATA / "bunny-mc1908.obj"), 300).mesh
+    mm = scaled_mesh(mesh, model_scale(mesh, profile.model))
+    sheet = unfolding_sheet(profile)
+    from papertemplates.unfold.check import net_problems
+
+    for seed in (2, 4):
+        net = optimize(mm, sheet, seed=seed, pack=False, tabs=ROOM, iterations=40, workers=1)
+        assert net_problems(mm, net) == []

@@ -302,10 +302,7 @@ class Piece:
 
     # --- rollback -----------------------------------------------------------
     def snapshot(self):
-        t = self.tracker
-        return (len(self.tri), self.fold_length, self.short_folds, self.sx, self.sy,
-                (list(t.cos), list(t.sin), list(t.umin), list(t.umax), list(t.vmin), list(t.vmax),
-                 list(t.feasible), len(t.points)))
+        return (len(self.tri), self.fold_length, self.short_folds, self.sx, self.sy, self.tracker.state())
 
     def restore(self, snap) -> None:
         n, self.fold_length, self.short_folds, self.sx, self.sy, ts = snap
@@ -323,9 +320,7 @@ class Piece:
             self.tri.pop()
             del self.slot_of[self.order.pop()]
             self.parent.pop()
-        t = self.tracker
-        t.cos, t.sin, t.umin, t.umax, t.vmin, t.vmax, t.feasible, npts = ts
-        del t.points[npts:]
+        self.tracker.restore(ts)
 
     # --- output ---------------------------------------------------------------
     def arrays(self):

@@ -148,6 +148,24 @@ class OrientationTracker:
                 keep.append(i)
         self.feasible = keep
 
+    def state(self) -> tuple:
+        """A copy of everything :meth:`add` and :meth:`accepts` change, for :meth:`restore`."""
+        return (list(self.cos), list(self.sin), list(self.umin), list(self.umax), list(self.vmin),
+                list(self.vmax), list(self.feasible), len(self.points))
+
+    def restore(self, state: tuple) -> None:
+        """Back to a :meth:`state` taken earlier (points added since are forgotten)."""
+        cos, sin, umin, umax, vmin, vmax, feasible, npts = state
+        # copies: the same state may be restored again later
+        self.cos, self.sin = list(cos), list(sin)
+        self.umin, self.umax, self.vmin, self.vmax = list(umin), list(umax), list(vmin), list(vmax)
+        self.feasible = list(feasible)
+        del self.points[npts:]
+        # the cached hull is keyed by the point count alone: after a rollback the same count
+        # can hold other points, and a stale hull would let the exact search accept a point
+        # that does not fit (the "finished template no longer fits" error)
+        self._hull_n = -1
+
     def best_orientation(self) -> float:
         """A feasible orientation for the finished template (radians)."""
         if self.feasible:
