@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -81,7 +82,7 @@ def main() -> None:
     args = ap.parse_args()
     sets = [f"model.height={args.height}", *args.sets]
     profile = load_profile(args.profile, sets)
-    print(f"profile {args.profile}, {' '.join(sets)}")
+    print(f"profile {args.profile}, {' '.join(sets)}; load average {os.getloadavg()[0]:.1f}")
     print(f"{'mesh':18} {'pieces':>6} {'pages':>5} {'seams':>6} {'tab-less':>12} {'overlaps':>8} "
           f"{'undersized':>10} {'unfolded':>8} {'split':>5} {'wall s':>7}")
     for name in args.meshes or MESHES:
@@ -103,7 +104,8 @@ def main() -> None:
         print(f"{path.stem:18} {pieces:>6} {len(data['sheets']):>5} {n_seams:>6} "
               f"{n_tabless:>5} ({100 * n_tabless / max(n_seams, 1):4.1f}%) {tab_overlaps(data):>8} "
               f"{undersized(data, profile.tabs.min_length, profile.tabs.min_width):>10} "
-              f"{data['unfolded_templates']:>8} {data['split_templates']:>5} {wall:>7.1f}", flush=True)
+              f"{data['unfolded_templates']:>8} {data['split_templates']:>5} {wall:>7.1f}"
+              f"  (load {os.getloadavg()[0]:.1f})", flush=True)
 
 
 if __name__ == "__main__":

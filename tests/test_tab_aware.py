@@ -218,3 +218,41 @@ def test_optimizer_results_fit_after_rollbacks_on_a_simplified_bunny():
     for seed in (2, 4):
         net = optimize(mm, sheet, seed=seed, pack=False, tabs=ROOM, iterations=40, workers=1)
         assert net_problems(mm, net) == []
+
+
+def test_tabless_seams_get_a_tab_where_a_neighbours_tab_can_shrink():
+    """place_tabs is greedy (longest seam first); free_tabless reshapes the tabs in a short
+    seam's way. On the dinosaur (strategy 1, 200 mm) some seams gain a tab, none loses one,
+    and every tab still keeps its minimum sizes and overlaps no face and no tab."""
+    from papertemplates.fabricate.build import _clean_mesh, _face_points, _face_template
+    from papertemplates.fabricate.seams import edge_roles
+    from papertemplates.fabricate.tabs import _sat_apart, free_tabless, place_tabs, tab_size
+    from papertemplates.tolerance import TOL
+
+    profile = load_profile("a4-print", ["model.height=200mm"])
+    mesh = load_mesh(DATA / "dino-mc5492.obj")
+    mm, _ = _clean_mesh(scaled_mesh(mesh, model_scale(mesh, profile.model)), profile, [])
+    sheet = unfolding_sheet(profile)
+    local = list(unfold(mm, sheet, UnfoldOptions(strategy=1)).templates)
+    ft, fp = _face_template(mm.n_faces, local), _face_points(mm.n_faces, local)
+    roles = edge_roles(mm, ft, fp, max(sheet.width, sheet.height))
+    eps = TOL.length("overlap", max(profile.paper.width, profile.paper.height))
+    tabs0, tabless0 = place_tabs(mm, roles, ft, fp, profile.tabs, eps)
+    tabs, tabless = free_tabless(mm, roles, ft, fp, profile.tabs, eps, tabs0, tabless0)
+
+    assert len(tabless) < len(tabless0) - 5
+    assert set(tabless) <= set(tabless0)
+    seams = [t.seam for t in tabs]
+    assert len(set(seams)) == len(seams)
+    assert sorted(seams + tabless) == list(range(1, len(roles.seam_edge) + 1))
+    by_template: dict[int, list] = {}
+    for t in tabs:
+        by_template.setdefault(t.template, []).append(t)
+    for tid, group in by_template.items():
+        faces = np.nonzero(ft == tid)[0]
+        for i, t in enumerate(group):
+            length, width = tab_size(t.polygon)
+            assert length >= profile.tabs.min_length - 1e-6 and width >= profile.tabs.min_width - 1e-6
+            poly = t.polygon.tolist()
+            assert all(_sat_apart(poly, fp[f].tolist(), 1e-3) for f in faces if f != t.face)
+            assert all(_sat_apart(poly, u.polygon.tolist(), 1e-3) for u in group[i + 1:])

@@ -28,7 +28,7 @@ from .refine import build_order, merge_small, split_templates
 from .registration import registration_marks, sheet_origin
 from .scale import model_scale, scaled_mesh
 from .seams import EdgeRoles, edge_roles
-from .tabs import PULL_BACK, STEEP_SIDES, place_tabs
+from .tabs import PULL_BACK, STEEP_SIDES, free_tabless, place_tabs
 
 
 @dataclass(frozen=True, eq=False)
@@ -284,6 +284,8 @@ def _tab_net(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: float, 
     fp = _face_points(mm.n_faces, local)          # (f, 3, 2) mm, each template in its own frame
     roles = edge_roles(mm, ft, fp, max(sheet.width, sheet.height), tol)
     tabs, tabless = place_tabs(mm, roles, ft, fp, profile.tabs, eps)
+    # the greedy leaves short seams where a neighbour's big tab took the room: reshape those
+    tabs, tabless = free_tabless(mm, roles, ft, fp, profile.tabs, eps, tabs, tabless)
     return TabbedTemplates(tuple(local), ft, fp, roles, tuple(tabs), tuple(tabless))
 
 

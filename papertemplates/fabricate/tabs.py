@@ -365,3 +365,172 @@ def _preferred_sides(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, zi
                     stack.extend((o, not parity) for o in at_vertex[v] if o not in seen)
     # flipping a seam gives its tab to the side that was not preferred
     return prefer ^ flip[sid]
+
+
+#: a tab-less seam is given a tab by reshaping at most this many tabs in its way
+MAX_BLOCKERS = 2
+#: and tries at most this many tabs for it that need reshaping others (time)
+MAX_RESHAPES = 8
+
+
+def free_tabless(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
+                 tabs: TabsProfile, eps: float, placed: list[LocalTab], tabless: list[int]
+                 ) -> tuple[list[LocalTab], list[int]]:
+    """Give tab-less seams a tab by making room among the tabs already placed.
+
+    :func:`place_tabs` is greedy, longest seam first, so a short seam often finds its room
+    taken by a neighbour's full-size tab although a smaller one there would leave room for
+    both. For each tab-less seam long enough for a tab, a candidate (biggest first) that meets
+    no face, only at most :data:`MAX_BLOCKERS` tabs, is kept when every tab in its way can be
+    reshaped (any of its own candidates, either side of its seam) clear of everything: every
+    tab stays within the profile's minimum sizes and no two tabs or tab and face overlap.
+
+    face_template : (f,) int64 ; face_points : (f, 3, 2) float64 mm, each template in its frame
+    placed, tabless : what :func:`place_tabs` returned. Returns (tabs sorted by seam, tab-less ids).
+    """
+    if not tabs.enabled or not tabless:
+        return placed, tabless
+    seam_len = mesh.edge_length[roles.seam_edge]
+    todo = [s for s in tabless if seam_len[s - 1] >= tabs.min_length + SIZE_SLACK]
+    if not todo:
+        return placed, tabless
+    room = _Room(mesh, roles, face_template, face_points, tabs, eps, placed)
+    freed = set()
+    for seam in sorted(todo, key=lambda s: -seam_len[s - 1]):
+        if room.rescue(seam):
+            freed.add(seam)
+    if not freed:
+        return placed, tabless
+    return sorted(room.live(), key=lambda t: t.seam), [s for s in tabless if s not in freed]
+
+
+class _Room:
+    """Faces and tabs in one grid where tabs can be taken out again (see :func:`free_tabless`)."""
+
+    def __init__(self, mesh, roles, face_template, face_points, tabs, eps, placed):
+        self.tabs, self.eps, self.roles, self.ft = tabs, eps, roles, face_template
+        self.grid = _Grid(max(tabs.width, float(np.median(mesh.edge_length)) if len(mesh.edge_length) else 1.0))
+        lo, hi = face_points.min(axis=1), face_points.max(axis=1)
+        for f in np.nonzero(mesh.area > 0)[0].tolist():
+            self.grid.add(int(face_template[f]), face_points[f].tolist(), (*lo[f], *hi[f]), f)
+        sf, sk = roles.side_face, roles.side_k
+        self.a = face_points[sf, sk]
+        self.b = face_points[sf, (sk + 1) % 3]
+        c = face_points[sf, (sk + 2) % 3]
+        d = self.b - self.a
+        self.length = np.hypot(d[:, 0], d[:, 1])
+        nrm = np.stack([d[:, 1], -d[:, 0]], axis=1) / np.where(self.length > 0, self.length, 1.0)[:, None]
+        nrm[np.einsum("ij,ij->i", nrm, c - self.a) > 0] *= -1.0       # outwards, away from the third vertex
+        self.nrm = nrm
+        self.sides: dict[int, list[int]] = {}
+        for q, s in enumerate(roles.side_seam.tolist()):
+            if self.length[q] > 0:
+                self.sides.setdefault(s, []).append(q)
+        self.dead: set[int] = set()
+        self.tab_at: dict[int, LocalTab] = {}          # grid slot -> tab
+        for t in placed:
+            self._put(t)
+
+    def _put(self, t: LocalTab) -> None:
+        poly = t.polygon.tolist()
+        self.tab_at[len(self.grid.polys)] = t
+        self.grid.add(t.template, poly, (*t.polygon.min(0), *t.polygon.max(0)), -1)
+
+    def live(self) -> list[LocalTab]:
+        return [t for k, t in self.tab_at.items() if k not in self.dead]
+
+    def _hits(self, cand: list, box: tuple, template: int, face: int, skip: set[int]):
+        """Grid slots `cand` (a tab on `face`) collides with, leaving out dead ones and `skip`."""
+        for k in self.grid.near(template, box, self.eps):
+            if k in self.dead or k in skip or self.grid.face[k] == face:
+                continue
+            other = self.grid.polys[k]
+            if not _sat_apart(cand, other, self.eps) or _corner_conflict(cand, other, self.eps):
+                yield k
+
+    def _shapes(self, seam: int, keys: set | None = None, narrowest: bool = False):
+        """(side, polygon (4, 2), box, key) of every tab tried on `seam`, biggest first; only
+        those whose key (side, where it is pulled back, side angles) is in `keys` if given,
+        only the `narrowest` (min_width) ones if asked."""
+        sides = self.sides.get(seam, [])
+        if not sides:
+            return
+        w_min = self.tabs.min_width + SIZE_SLACK
+        for q, shape in _tries(float(self.length[sides[0]]), sides, self.tabs):
+            w, s0, s1, r0, r1 = shape
+            if narrowest and abs(w - w_min) > 1e-9:
+                continue
+            key = (q, round(s0, 6), round(s1, 6), round(r0 / w, 6), round(r1 / w, 6))
+            if keys is not None and key not in keys:
+                continue
+            poly = _trapezoid(self.a[q], self.b[q], self.nrm[q], shape)
+            yield q, poly, (*poly.min(0), *poly.max(0)), key
+
+    def _face_free(self, seam: int) -> set:
+        """Keys of the narrowest tabs on `seam` that meet no face. A wider tab of the same key
+        contains the narrowest, so only these keys can meet tabs alone."""
+        out = set()
+        for q, poly, box, key in self._shapes(seam, narrowest=True):
+            if key in out:
+                continue
+            f = int(self.roles.side_face[q])
+            if all(self.grid.face[k] < 0 for k in self._hits(poly.tolist(), box, int(self.ft[f]), f, set())):
+                out.add(key)
+        return out
+
+    def _tab(self, seam: int, q: int, poly: np.ndarray) -> LocalTab:
+        f = int(self.roles.side_face[q])
+        return LocalTab(seam, int(self.roles.seam_edge[seam - 1]), f, int(self.roles.side_k[q]),
+                        int(self.ft[f]), poly)
+
+    def rescue(self, seam: int) -> bool:
+        """Place a tab on `seam` by reshaping the tabs in its way; whether it got one."""
+        keys = self._face_free(seam)
+        if not keys:
+            return False
+        tries = 0
+        for q, poly, box, _ in self._shapes(seam, keys):
+            f = int(self.roles.side_face[q])
+            t = int(self.ft[f])
+            cand = poly.tolist()
+            hits = list(self._hits(cand, box, t, f, set()))
+            if len(hits) > MAX_BLOCKERS or any(self.grid.face[k] >= 0 for k in hits):
+                continue                           # a face in the way, or too much to move
+            tries += 1
+            if tries > MAX_RESHAPES:
+                break
+            moved = self._reshape(hits, (t, cand))
+            if moved is None:
+                continue
+            self.dead.update(hits)
+            for m in moved:
+                self._put(m)
+            self._put(self._tab(seam, q, poly))
+            return True
+        return False
+
+    def _reshape(self, hits: list[int], keep: tuple) -> list[LocalTab] | None:
+        """New shapes for the tabs in grid slots `hits`, clear of the new tab `keep` =
+        (template, polygon) and of each other; None when one has none."""
+        new: list[LocalTab] = []
+        gone = set(hits)
+        for k in hits:
+            old = self.tab_at[k]
+            got = None
+            others = [keep] + [(m.template, m.polygon.tolist()) for m in new]
+            for q, poly, box, _ in self._shapes(old.seam):
+                f = int(self.roles.side_face[q])
+                t = int(self.ft[f])
+                cand = poly.tolist()
+                # the new tab first: one test, and the one most shapes fail
+                if any(ot == t and (not _sat_apart(cand, op, self.eps) or _corner_conflict(cand, op, self.eps))
+                       for ot, op in others):
+                    continue
+                if next(self._hits(cand, box, t, f, gone), None) is not None:
+                    continue
+                got = self._tab(old.seam, q, poly)
+                break
+            if got is None:
+                return None
+            new.append(got)
+        return new
