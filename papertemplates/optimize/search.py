@@ -40,6 +40,12 @@ ABSORB_LIMIT = 30
 #: in the balanced objective one template costs this many mean edge lengths of boundary
 TEMPLATE_WEIGHT = 3.0
 
+#: with tabs (inside ``fab``) one template costs this many instead: a template is a piece a
+#: person cuts out and glues on, and the tab-aware growth leaves more of them than the
+#: tab-blind one (at a fixed number of steps on bunny-mc1908 at 200 mm: 69 templates with 3,
+#: 51 with 10, 51 with 25)
+TAB_TEMPLATE_WEIGHT = 10.0
+
 #: with tabs, one seam too short for a tab costs this many mean edge lengths (a seam
 #: without glue; short seams are also the hardest to glue by hand)
 SHORT_WEIGHT = 1.0
@@ -49,7 +55,8 @@ SHORT_WEIGHT = 1.0
 class Score:
     templates: int
     boundary: float
-    #: balanced cost: boundary + mean edge length * (TEMPLATE_WEIGHT * templates + SHORT_WEIGHT * short)
+    #: balanced cost: boundary + mean edge length * (TEMPLATE_WEIGHT * templates + SHORT_WEIGHT * short),
+    #: TAB_TEMPLATE_WEIGHT instead of TEMPLATE_WEIGHT with tabs
     cost: float
     #: seams too short to carry a tab (0 without tabs)
     short: int = 0
@@ -64,8 +71,9 @@ class Score:
 
 def score_of(sol: Solution) -> Score:
     short = sol.short_seams
+    per_template = TEMPLATE_WEIGHT if sol.ctx.tabs is None else TAB_TEMPLATE_WEIGHT
     return Score(sol.templates, sol.boundary,
-                 sol.boundary + sol.ctx.mean_len * (TEMPLATE_WEIGHT * sol.templates + SHORT_WEIGHT * short), short)
+                 sol.boundary + sol.ctx.mean_len * (per_template * sol.templates + SHORT_WEIGHT * short), short)
 
 
 def _greedy(ctx: Context, prio: Priority, start: int, rng: random.Random) -> Solution:
