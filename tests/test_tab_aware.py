@@ -226,7 +226,8 @@ def test_tabless_seams_get_a_tab_where_a_neighbours_tab_can_shrink():
     and every tab still keeps its minimum sizes and overlaps no face and no tab."""
     from papertemplates.fabricate.build import _clean_mesh, _face_points, _face_template
     from papertemplates.fabricate.seams import edge_roles
-    from papertemplates.fabricate.tabs import _sat_apart, free_tabless, place_tabs, tab_size
+    from papertemplates.fabricate.tabs import free_tabless, place_tabs, tab_size
+    from papertemplates.geometry import polygons_apart
     from papertemplates.tolerance import TOL
 
     profile = load_profile("a4-print", ["model.height=200mm"])
@@ -254,5 +255,5 @@ def test_tabless_seams_get_a_tab_where_a_neighbours_tab_can_shrink():
             length, width = tab_size(t.polygon)
             assert length >= profile.tabs.min_length - 1e-6 and width >= profile.tabs.min_width - 1e-6
             poly = t.polygon.tolist()
-            assert all(_sat_apart(poly, fp[f].tolist(), 1e-3) for f in faces if f != t.face)
-            assert all(_sat_apart(poly, u.polygon.tolist(), 1e-3) for u in group[i + 1:])
+            assert all(polygons_apart(poly, fp[f].tolist(), 1e-3) for f in faces if f != t.face)
+            assert all(polygons_apart(poly, u.polygon.tolist(), 1e-3) for u in group[i + 1:])

@@ -378,7 +378,7 @@ class _Room:
 
     def __init__(self, mesh, roles, face_template, face_points, tabs, eps, placed):
         self.tabs, self.eps, self.roles, self.ft = tabs, eps, roles, face_template
-        self.grid = _Grid(max(tabs.width, float(np.median(mesh.edge_length)) if len(mesh.edge_length) else 1.0))
+        self.grid = _Obstacles(max(tabs.width, float(np.median(mesh.edge_length)) if len(mesh.edge_length) else 1.0))
         lo, hi = face_points.min(axis=1), face_points.max(axis=1)
         for f in np.nonzero(mesh.area > 0)[0].tolist():
             self.grid.add(int(face_template[f]), face_points[f].tolist(), (*lo[f], *hi[f]), f)
@@ -402,7 +402,7 @@ class _Room:
 
     def _put(self, t: LocalTab) -> None:
         poly = t.polygon.tolist()
-        self.tab_at[len(self.grid.polys)] = t
+        self.tab_at[len(self.grid.lists)] = t
         self.grid.add(t.template, poly, (*t.polygon.min(0), *t.polygon.max(0)), -1)
 
     def live(self) -> list[LocalTab]:
@@ -410,11 +410,11 @@ class _Room:
 
     def _hits(self, cand: list, box: tuple, template: int, face: int, skip: set[int]):
         """Grid slots `cand` (a tab on `face`) collides with, leaving out dead ones and `skip`."""
-        for k in self.grid.near(template, box, self.eps):
-            if k in self.dead or k in skip or self.grid.face[k] == face:
+        for k in self.grid.near(template, box, self.eps, face):
+            if k in self.dead or k in skip:
                 continue
-            other = self.grid.polys[k]
-            if not _sat_apart(cand, other, self.eps) or _corner_conflict(cand, other, self.eps):
+            other = self.grid.lists[k]
+            if not polygons_apart(cand, other, self.eps) or _corner_conflict(cand, other, self.eps):
                 yield k
 
     def _shapes(self, seam: int, keys: set | None = None, narrowest: bool = False):
@@ -492,7 +492,7 @@ class _Room:
                 t = int(self.ft[f])
                 cand = poly.tolist()
                 # the new tab first: one test, and the one most shapes fail
-                if any(ot == t and (not _sat_apart(cand, op, self.eps) or _corner_conflict(cand, op, self.eps))
+                if any(ot == t and (not polygons_apart(cand, op, self.eps) or _corner_conflict(cand, op, self.eps))
                        for ot, op in others):
                     continue
                 if next(self._hits(cand, box, t, f, gone), None) is not None:
