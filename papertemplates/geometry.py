@@ -251,7 +251,57 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 # --- spatial hash -----------------------------------------------------------------------------
 # One uniform grid of square cells (side 1 / inv) over axis-aligned boxes (x0, y0, x1, y1),
 # kept in a plain dict {(ix, iy): [slot, ...]} and plain Python: the unfolding and the
-# optimizer insert and query single boxes in their innermost loops.
+# optimizer insert and query single boxes in their innermost loops. :func:`box_pairs` is the
+# same grid for a whole set of boxes at once, in numpy (the net checker).
+
+
+def box_pairs(lo: np.ndarray, hi: np.ndarray, group: np.ndarray) -> np.ndarray:
+    """Candidate pairs of boxes in the same group that share a grid cell (cells twice the
+    median box size), each pair once.
+
+    Parameters
+    ----------
+    lo, hi : (n, 2) float64 box corners
+    group : (n,) int64, e.g. the sheet of each box
+
+    Returns
+    -------
+    (p, 2) int64 pairs (i < j); a superset of the pairs whose boxes overlap
+    """
+    n = len(lo)
+    if n < 2:
+        return np.zeros((0, 2), np.int64)
+    size = np.median(hi - lo, axis=0).max()
+    cell = max(float(size) * 2.0, 1e-300)
+    c0 = np.floor(lo / cell).astype(np.int64)
+    c1 = np.floor(hi / cell).astype(np.int64)
+    span = c1 - c0 + 1
+    reps = span[:, 0] * span[:, 1]
+    idx = np.repeat(np.arange(n), reps)
+    # enumerate the cells each box covers
+    start = np.repeat(np.cumsum(reps) - reps, reps)
+    local = np.arange(len(idx)) - start
+    sx = span[idx, 0]
+    cx = c0[idx, 0] + local % sx
+    cy = c0[idx, 1] + local // sx
+    key = np.stack([group[idx], cx, cy], axis=1)
+    order = np.lexsort((idx, key[:, 2], key[:, 1], key[:, 0]))
+    key, idx = key[order], idx[order]
+    same_run = np.ones(len(idx), dtype=bool)
+    same_run[1:] = (key[1:] != key[:-1]).any(axis=1)
+    run_id = np.cumsum(same_run) - 1
+    cand = []
+    d = 1
+    while d < len(idx):
+        ok = run_id[d:] == run_id[:-d]
+        if not ok.any():
+            break
+        cand.append(np.stack([idx[:-d][ok], idx[d:][ok]], axis=1))
+        d += 1
+    if not cand:
+        return np.zeros((0, 2), np.int64)
+    pairs = np.unique(np.sort(np.concatenate(cand), axis=1), axis=0)
+    return pairs[pairs[:, 0] != pairs[:, 1]]
 
 
 def grid_cells(box, inv: float):

@@ -204,3 +204,21 @@ def test_raster_helpers():
         if a.any():
             want = int(ndimage.distance_transform_cdt(np.pad(a, 1), metric="chessboard").max())
             assert _core(a) == want
+
+
+def test_box_pairs_holds_every_overlapping_pair_of_a_group_once():
+    from papertemplates.geometry import box_pairs
+
+    rng = np.random.default_rng(7)
+    lo = rng.uniform(0, 100, (300, 2))
+    hi = lo + rng.uniform(0.1, 8, (300, 2))
+    group = rng.integers(0, 3, 300)
+    pairs = box_pairs(lo, hi, group)
+    assert (pairs[:, 0] < pairs[:, 1]).all()
+    assert len({tuple(p) for p in pairs.tolist()}) == len(pairs)
+    got = {tuple(p) for p in pairs.tolist()}
+    for i in range(300):
+        for j in range(i + 1, 300):
+            if group[i] == group[j] and (lo[i] < hi[j]).all() and (lo[j] < hi[i]).all():
+                assert (i, j) in got
+    assert box_pairs(lo[:1], hi[:1], group[:1]).shape == (0, 2)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import NetError
-from ..geometry import convex_apart, signed_area
+from ..geometry import box_pairs, convex_apart, signed_area
 from ..mesh import Mesh
 from ..tolerance import TOL, Tolerance
 from .metrics import compute_metrics, fold_mask
@@ -118,8 +118,8 @@ def check_net(mesh: Mesh, net: Net, tol: Tolerance = TOL) -> None:
 def overlapping_pairs(tri: np.ndarray, group: np.ndarray, eps: float) -> np.ndarray:
     """Pairs of triangles in the same group whose interiors overlap.
 
-    Broad phase on a uniform grid of bounding boxes, then the separating-axis test
-    on the candidate pairs; linear in the number of triangles for even meshes.
+    Broad phase on the spatial hash (:func:`papertemplates.geometry.box_pairs`), then the
+    separating-axis test on the candidate pairs; linear in the number of triangles for even meshes.
 
     Parameters
     ----------
@@ -130,41 +130,8 @@ def overlapping_pairs(tri: np.ndarray, group: np.ndarray, eps: float) -> np.ndar
     -------
     (p, 2) int64 pairs (i < j)
     """
-    n = len(tri)
-    if n < 2:
-        return np.zeros((0, 2), np.int64)
     lo, hi = tri.min(axis=1), tri.max(axis=1)                             # (n, 2)
-    size = np.median(hi - lo, axis=0).max()
-    cell = max(float(size) * 2.0, 1e-300)
-    c0 = np.floor(lo / cell).astype(np.int64)
-    c1 = np.floor(hi / cell).astype(np.int64)
-    span = c1 - c0 + 1
-    reps = span[:, 0] * span[:, 1]
-    idx = np.repeat(np.arange(n), reps)
-    # enumerate the cells each box covers
-    start = np.repeat(np.cumsum(reps) - reps, reps)
-    local = np.arange(len(idx)) - start
-    sx = span[idx, 0]
-    cx = c0[idx, 0] + local % sx
-    cy = c0[idx, 1] + local // sx
-    key = np.stack([group[idx], cx, cy], axis=1)
-    order = np.lexsort((idx, key[:, 2], key[:, 1], key[:, 0]))
-    key, idx = key[order], idx[order]
-    same_run = np.ones(len(idx), dtype=bool)
-    same_run[1:] = (key[1:] != key[:-1]).any(axis=1)
-    run_id = np.cumsum(same_run) - 1
-    cand = []
-    d = 1
-    while d < len(idx):
-        ok = run_id[d:] == run_id[:-d]
-        if not ok.any():
-            break
-        cand.append(np.stack([idx[:-d][ok], idx[d:][ok]], axis=1))
-        d += 1
-    if not cand:
-        return np.zeros((0, 2), np.int64)
-    pairs = np.unique(np.sort(np.concatenate(cand), axis=1), axis=0)
-    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    pairs = box_pairs(lo, hi, group)
     a, b = pairs[:, 0], pairs[:, 1]
     boxes = (lo[a] < hi[b] - eps).all(1) & (lo[b] < hi[a] - eps).all(1)
     pairs = pairs[boxes]
