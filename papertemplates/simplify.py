@@ -407,6 +407,154 @@ def coarsen_boundary(vertices: np.ndarray, faces: np.ndarray, length: float,
     return faces[alive]
 
 
+# --- holes --------------------------------------------------------------------
+
+#: holes closed by :func:`close_holes`: those whose opening (the area of the rim's vector
+#: area) is at most this share of the surface; a wider opening is the model's (a bowl, a mask)
+HOLE_SHARE = 0.10
+#: rims longer than this (vertices) are left open: the ear clipping is quadratic
+HOLE_MAX_RIM = 400
+
+
+@dataclass(frozen=True)
+class ClosedHoles:
+    """A mesh with its small holes closed by :func:`close_holes`.
+
+    mesh : the input's vertices and faces, then the faces closing each hole (no vertex added)
+    closed : holes closed
+    left_open : holes left open (too wide for the model, a rim that is not a simple loop
+      seen from its normal, or a closing face that would repeat an edge)
+    """
+
+    mesh: Mesh
+    closed: int
+    left_open: int
+
+
+def border_loops(faces: np.ndarray, n_vertices: int) -> list[list[int]] | None:
+    """Each open border of `faces` (f, 3) int as its vertices in the faces' winding order
+    (edge v[i] -> v[i+1] belongs to a face); None where a vertex has two border edges
+    leaving it (the border is not a set of simple loops)."""
+    faces = np.asarray(faces, dtype=np.int64)
+    a, b = faces.reshape(-1), np.roll(faces, -1, axis=1).reshape(-1)
+    key = np.minimum(a, b) * n_vertices + np.maximum(a, b)
+    _, inv, count = np.unique(key, return_inverse=True, return_counts=True)
+    border = count[inv.reshape(-1)] == 1
+    nxt: dict[int, int] = {}
+    for u, w in zip(a[border].tolist(), b[border].tolist()):
+        if u in nxt:
+            return None
+        nxt[u] = w
+    loops, seen = [], set()
+    for start in nxt:
+        if start in seen:
+            continue
+        loop, v = [], start
+        while v not in seen:
+            if v not in nxt:
+                return None
+            seen.add(v)
+            loop.append(v)
+            v = nxt[v]
+        if v != start:
+            return None
+        loops.append(loop)
+    return loops
+
+
+def _ear_clip(p: np.ndarray) -> list[tuple[int, int, int]] | None:
+    """Triangles (indices into `p`) filling the simple polygon `p` (n, 2), counter-clockwise;
+    None when it is not simple enough to clip. Of the ears, the one with the largest smallest
+    angle goes first, so the fill has few slivers."""
+    idx = list(range(len(p)))
+    tris: list[tuple[int, int, int]] = []
+
+    def cross(o, u, w):
+        return (u[0] - o[0]) * (w[1] - o[1]) - (u[1] - o[1]) * (w[0] - o[0])
+
+    while len(idx) > 3:
+        q = p[idx]
+        prev, nxt = np.roll(q, 1, axis=0), np.roll(q, -1, axis=0)
+        turn = (q[:, 0] - prev[:, 0]) * (nxt[:, 1] - prev[:, 1]) - (q[:, 1] - prev[:, 1]) * (nxt[:, 0] - prev[:, 0])
+        convex = turn > 1e-18
+        best, best_q = -1, -1.0
+        for i in np.nonzero(convex)[0].tolist():
+            a, b, c = prev[i], q[i], nxt[i]
+            # no other rim vertex inside (or on) the ear
+            others = np.ones(len(q), bool)
+            others[[(i - 1) % len(q), i, (i + 1) % len(q)]] = False
+            r = q[others]
+            d1 = (b[0] - a[0]) * (r[:, 1] - a[1]) - (b[1] - a[1]) * (r[:, 0] - a[0])
+            d2 = (c[0] - b[0]) * (r[:, 1] - b[1]) - (c[1] - b[1]) * (r[:, 0] - b[0])
+            d3 = (a[0] - c[0]) * (r[:, 1] - c[1]) - (a[1] - c[1]) * (r[:, 0] - c[0])
+            if ((d1 >= 0) & (d2 >= 0) & (d3 >= 0)).any():
+                continue
+            t = np.array([a, b, c])
+            quality = float(_min_angles(np.c_[t, np.zeros(3)][None])[0])
+            if quality > best_q:
+                best, best_q = i, quality
+        if best < 0:
+            return None
+        n = len(idx)
+        tris.append((idx[(best - 1) % n], idx[best], idx[(best + 1) % n]))
+        del idx[best]
+    a, b, c = p[idx[0]], p[idx[1]], p[idx[2]]
+    if cross(a, b, c) <= 0:
+        return None
+    tris.append((idx[0], idx[1], idx[2]))
+    return tris
+
+
+def close_holes(mesh: Mesh, share: float = HOLE_SHARE) -> ClosedHoles:
+    """`mesh` with every hole whose opening is at most `share` of its surface closed.
+
+    A papercraft model is glued shut: the five holes under the Stanford bunny are where the
+    scanner saw nothing, and their rims, kept by any decimation, make thin faces that hold no
+    label. Each rim is seen along its vector area's normal (the direction it faces) and
+    clipped into triangles there (a rim that is not a simple polygon seen so is left open);
+    the closing faces run against the rim's faces, so the winding stays consistent, and a
+    hole is left open where a closing face would repeat an existing edge. No vertex is added
+    or moved: the rim is where it was, the fill is the flattest surface over it."""
+    nv = len(mesh.vertices)
+    loops = border_loops(mesh.faces, nv)
+    if not loops:
+        return ClosedHoles(mesh, 0, 0 if loops is not None else topology(mesh.faces, nv).boundary_loops)
+    area = float(mesh.area.sum())
+    a, b = mesh.faces.reshape(-1), np.roll(mesh.faces, -1, axis=1).reshape(-1)
+    edges = set((np.minimum(a, b) * nv + np.maximum(a, b)).tolist())
+    new: list[tuple[int, int, int]] = []
+    closed = 0
+    for loop in loops:
+        p = mesh.vertices[loop]
+        vector_area = 0.5 * np.cross(p, np.roll(p, -1, axis=0)).sum(axis=0)
+        size = float(np.linalg.norm(vector_area))
+        if len(loop) < 3 or len(loop) > HOLE_MAX_RIM or size <= 0 or size > share * area:
+            continue
+        normal = vector_area / size
+        # (u, w, normal) is right-handed, so the rim runs counter-clockwise in (u, w); the
+        # rim's faces run along it the other way round, so each clipped triangle is reversed
+        u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+        u /= np.linalg.norm(u)
+        w = np.cross(normal, u)
+        flat = np.c_[(p - p.mean(axis=0)) @ u, (p - p.mean(axis=0)) @ w]
+        tris = _ear_clip(flat)
+        if tris is None:
+            continue
+        fill = [(loop[k], loop[j], loop[i]) for i, j, k in tris]
+        chords = {min(x, y) * nv + max(x, y) for t in fill for x, y in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))}
+        rim = {min(x, y) * nv + max(x, y) for x, y in zip(loop, loop[1:] + loop[:1])}
+        if (chords - rim) & edges:
+            continue                             # a chord already joins two rim vertices elsewhere
+        edges |= chords
+        new.extend(fill)
+        closed += 1
+    if not new:
+        return ClosedHoles(mesh, 0, len(loops))
+    faces = np.concatenate([mesh.faces, np.asarray(new, dtype=np.int64)])
+    out = mesh_from_arrays(mesh.vertices, faces, name=mesh.name)
+    return ClosedHoles(out, closed, len(loops) - closed)
+
+
 # --- simplify -----------------------------------------------------------------
 
 #: decimation attempts, (aggressiveness, starting stretch); each is run and the one that
@@ -431,8 +579,10 @@ FLIP_MAX_FACES = 6000
 #: an attempt ranked better (`rank` of :func:`simplify`) is taken over the nearest only when
 #: its largest distance from the original is at most this many times the nearest one's
 RANK_SLACK = 1.3
-#: points per surface for the error that picks the best attempt
+#: points per surface for the error that picks the best attempt, and the candidate faces per
+#: point (the nearest dense samples' faces; the reported error uses 8)
 _QUICK_SAMPLES = 2500
+_QUICK_NEIGHBOURS = 4
 
 
 def target_edge_length(mesh: Mesh, faces: int) -> float:
@@ -465,7 +615,7 @@ class Reference:
         return Reference(mesh.vertices[mesh.faces], pts, dense_face, cKDTree(dense))
 
     def error(self, vertices: np.ndarray, faces: np.ndarray, samples: int | None = None,
-              seed: int = 1) -> ShapeError:
+              seed: int = 1, k: int = 8) -> ShapeError:
         """Distance between this surface and triangles `faces` (g, 3) over `vertices` (w, 3), both ways."""
         rng = np.random.default_rng(seed)
         count = len(self.points) if samples is None else samples
@@ -474,8 +624,8 @@ class Reference:
         dense, dense_face = _sample(vertices, faces, max(count, 20 * len(faces)), rng)
         from scipy.spatial import cKDTree
 
-        d_here = _distances(here, vertices[faces], cKDTree(dense), dense_face)
-        d_there = _distances(there, self.triangles, self.tree, self.dense_face)
+        d_here = _distances(here, vertices[faces], cKDTree(dense), dense_face, k)
+        d_there = _distances(there, self.triangles, self.tree, self.dense_face, k)
         both = np.concatenate([d_here, d_there])
         return ShapeError(float(both.max()), float(both.mean()), len(both))
 
@@ -543,14 +693,15 @@ def simplify(mesh: Mesh, faces: int, reference: Reference | None = None, rank=No
                          f"{topo.boundary_loops} boundary loops" if topo.boundary_loops != want.boundary_loops else
                          f"Euler characteristic {topo.euler}")
             continue
+        v = v * size + centre
         if len(f) <= FLIP_MAX_FACES:
-            f = flip_slivers(v, f, FLIP_DEVIATION * target_edge_length(mesh, faces) / size)
-        out = mesh_from_arrays(v * size + centre, f, name=mesh.name)
+            f = flip_slivers(v, f, FLIP_DEVIATION * target_edge_length(mesh, faces))
+        out = mesh_from_arrays(v, f, name=mesh.name)
         topo = topology(out.faces, len(out.vertices))
         if not _acceptable(topo, want):          # vertices the decimator put on one point were merged
             tried.append("vertices merged")
             continue
-        err = reference.error(out.vertices, out.faces, samples=_QUICK_SAMPLES)
+        err = reference.error(out.vertices, out.faces, samples=_QUICK_SAMPLES, k=_QUICK_NEIGHBOURS)
         found.append(((err.max, err.mean), out, topo, agg))
     best = None
     found.sort(key=lambda c: c[0])

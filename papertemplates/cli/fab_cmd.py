@@ -274,6 +274,14 @@ def _simplify(mesh, profile, stem: str):
     return simplified.mesh, out
 
 
+def _holes_text(s) -> str:
+    """', 5 holes closed' (and those left open) for the summary's simplified line."""
+    parts = [f"{s.holes_closed} hole{'s' * (s.holes_closed != 1)} closed"] if s.holes_closed else []
+    if s.holes_open:
+        parts.append(f"{s.holes_open} left open (too wide to close)")
+    return "".join(f", {p}" for p in parts)
+
+
 def _label_counts(result, labels) -> str:
     """Vertex labels and seam-id copies kept, of those the profile asks for."""
     d = result.details.get("dropped_labels", {})
@@ -357,7 +365,7 @@ def run(args: argparse.Namespace) -> int:
         e = s.error
         how = "auto: every face has room for its corner labels" if s.requested == "auto" else f"{s.requested}"
         print(f"  simplified       {s.simplification.original_faces} -> {mesh.n_faces} faces (model.faces {how}), "
-              f"{s.simplification.topology.describe()}")
+              f"{s.simplification.topology.describe()}{_holes_text(s)}")
         print(f"  shape error      max {e.max:.2f} mm ({s.percent(e.max):.2f} % of the {s.extent_name}), "
               f"mean {e.mean:.2f} mm ({s.percent(e.mean):.2f} %)")
     print(f"  sheets           {len(fab.sheets)}")

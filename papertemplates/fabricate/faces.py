@@ -34,6 +34,7 @@ from ..simplify import (
     Reference,
     ShapeError,
     Simplification,
+    close_holes,
     shape_error,
     simplify,
     topology,
@@ -44,8 +45,9 @@ from .fit import (
     CORNERS,
     FIT_LIMIT,
     ONE_SEAM,
-    faces_fit,
+    corner_options,
     fitting_scale,
+    labels_kept,
     rim_faces,
 )
 from .scale import model_scale, scaled_mesh
@@ -58,6 +60,10 @@ PRECISION = 0.02
 #: height (or size): the shape is no longer the model's (a 5492-face dinosaur 30 mm tall has room
 #: for its labels at 18 faces, 16 % off on average)
 AUTO_MEAN_ERROR = 2.0
+#: the decimation settings tried at each count of the search (half of
+#: :data:`~papertemplates.simplify.ATTEMPTS`, one per aggressiveness: the search must stay well
+#: inside fab's minute on a 69 000-face mesh)
+SEARCH_ATTEMPTS = ATTEMPTS[::2]
 #: points per surface for the shape error reported
 ERROR_SAMPLES = 60_000
 
@@ -93,6 +99,9 @@ class Simplified:
     extent : mm, the model dimension the percentages refer to (`extent_name`)
     extent_name : 'height' (along model.up) or 'size' (largest extent), as the profile sets the size
     choice : how auto chose (None for a count)
+    holes_closed : holes of the input closed before simplifying (:func:`~papertemplates.simplify.close_holes`);
+      the shape error is measured against the input with them closed
+    holes_open : holes left open (too wide to be a scanner's gap, or a rim that cannot be clipped)
     """
 
     simplification: Simplification
@@ -101,6 +110,8 @@ class Simplified:
     extent: float
     extent_name: str
     choice: FaceChoice | None = None
+    holes_closed: int = 0
+    holes_open: int = 0
 
     @property
     def mesh(self) -> Mesh:
@@ -120,9 +131,12 @@ def _mm(mesh: Mesh, profile: Profile) -> Mesh:
     return scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source))
 
 
-#: share of faces that must hold their labels for a count to pass: a corner label must also sit
-#: nearer its own corner than the others, which a few odd-shaped faces of any decimation cannot give
-FIT_SHARE = 0.99
+#: share of the corner labels (and, at the seam levels, of the seam ids) that the faces, each laid
+#: flat on its own, must place for a count to pass. The issue asks for 95 % of the vertex labels
+#: kept in the whole model; the rest of the margin is for the seam ids a fabricated face prints
+#: beside its corners. (Asking every face to hold all three, or 99 % of them, lets a few small
+#: faces at a feature stop the search: the dinosaur stopped at 87 faces, 37 % of its height off.)
+KEPT_SHARE = 0.97
 
 #: label ranks of a simplification: how much every one of its faces holds (see .fit)
 _NONE, _CORNERS, _ONE_SEAM, _ALL_SEAMS = 0, 1, 2, 3
@@ -156,13 +170,22 @@ class _Candidates:
             elapsed = time.monotonic() - self.t0
             self.progress(Progress(self.steps, self.total, elapsed / self.steps * (self.total - self.steps)))
 
-    def rank(self, mesh: Mesh) -> int:
+    def rank(self, mesh: Mesh, upto: int = _ALL_SEAMS) -> int:
+        """How much every face of `mesh` holds (a level of this module), tested up to `upto`."""
         mm = _mm(mesh, self.profile)
         judged = np.nonzero(~rim_faces(mm))[0]
+        cfg = self.profile.labels
         level = _NONE
+        if not len(judged):
+            return _ALL_SEAMS
+        options = corner_options(mm, cfg, judged) if cfg.vertex else None
         for seams, good in ((CORNERS, _CORNERS), (ONE_SEAM, _ONE_SEAM), (ALL_SEAMS, _ALL_SEAMS)):
-            ok = faces_fit(mm, self.profile.labels, judged, seams=seams)
-            if len(ok) and ok.mean() < FIT_SHARE:
+            if good > upto:
+                break
+            corners, ids = labels_kept(mm, cfg, judged, seams=seams, corners=options)
+            if cfg.vertex and corners.sum() < KEPT_SHARE * 3 * len(judged):
+                break
+            if cfg.edge and seams and ids.sum() < KEPT_SHARE * seams * len(judged):
                 break
             level = good
         return level
@@ -172,11 +195,25 @@ class _Candidates:
             self._step()
             source = self.mesh if n >= self.base.n_faces else self.base
             try:
-                s = simplify(source, n, self.reference, rank=self.rank, best_rank=_ALL_SEAMS)
+                # the nearest decimation that holds the corner labels: the search only asks that
+                s = simplify(source, n, self.reference, rank=lambda m: self.rank(m, _CORNERS),
+                             best_rank=_CORNERS, attempts=SEARCH_ATTEMPTS)
                 self.simplified[n] = replace(s, original_faces=self.mesh.n_faces)
             except MeshError:
                 self.simplified[n] = None            # this count cannot keep the topology: not a candidate
         return self.simplified[n]
+
+    def refine(self, n: int) -> None:
+        """Simplify to the chosen count `n` again with every setting of
+        :data:`~papertemplates.simplify.ATTEMPTS`, ranked up to a seam id beside every side
+        (nearest the original among equals); kept when it still holds the corner labels."""
+        source = self.mesh if n >= self.base.n_faces else self.base
+        try:
+            s = simplify(source, n, self.reference, rank=self.rank, best_rank=_ALL_SEAMS)
+        except MeshError:
+            return
+        if s.rank is not None and s.rank >= _CORNERS:
+            self.simplified[n] = replace(s, original_faces=self.mesh.n_faces)
 
     def fits(self, n: int) -> bool:
         s = self.get(n)
@@ -195,13 +232,16 @@ def _largest(test, lo: int, hi: int) -> int:
     return lo
 
 
-def _search(test, floor: int, top: int) -> int | None:
+def _search(test, floor: int, top: int, start: int | None = None) -> int | None:
     """The most faces in [floor, top] passing `test`, None when none does.
 
-    Counts double from `floor` until two in a row fail after one passed (a single
-    failure among passes is a decimation's bad luck, two mean the faces got too small),
-    then the interval above the largest passing count is halved (:func:`_largest`)."""
-    grid = [floor]
+    Counts double from `start` (default `floor`; an estimate saves the counts far below the
+    answer) until two in a row fail after one passed (a single failure among passes is a
+    decimation's bad luck, two mean the faces got too small), then the interval above the
+    largest passing count is halved (:func:`_largest`). When nothing from `start` up passes,
+    the counts from `floor` to `start` are tried the same way."""
+    start = floor if start is None else min(max(start, floor), top)
+    grid = [start]
     while grid[-1] < top:
         grid.append(min(2 * grid[-1], top))
     last_ok, failed = None, 0
@@ -213,7 +253,7 @@ def _search(test, floor: int, top: int) -> int | None:
             if last_ok is not None and failed >= 2:
                 break
     if last_ok is None:
-        return None
+        return _search(test, floor, start - 1) if start > floor else None
     if last_ok == len(grid) - 1:
         return grid[last_ok]
     return _largest(test, grid[last_ok], grid[last_ok + 1])
@@ -226,14 +266,37 @@ def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoic
     its labels at this model size (the message gives the size that would)."""
     n = mesh.n_faces
     floor = min(MIN_AUTO, n)
-    steps = max(1, math.ceil(math.log2(max(n / floor, 2)))) + 6
+    start = min(max(floor, round(estimate_faces(mesh, profile) / START_DIVISOR)), n)
+    steps = max(1, math.ceil(math.log2(max(n / start, 2)))) + 6
     cand = _Candidates(mesh, profile, progress, total=steps)
-    chosen = _search(cand.fits, floor, n)
+    chosen = _search(cand.fits, floor, n, start)
     if chosen is None:
         raise ConfigError(_too_small(mesh, profile, cand, floor))
+    cand.refine(chosen)
     if progress is not None:
         progress(Progress(cand.steps, cand.steps, 0.0))
     return FaceChoice(chosen, cand.steps), cand
+
+
+#: the search starts at the count of equilateral faces that hold their labels
+#: (:func:`estimate_faces`) divided by this: decimated faces vary in size, so the answer
+#: lies below that count (at 200 mm: the 69k bunny 2780 -> about 500, the dinosaur 786 -> about 150)
+START_DIVISOR = 8
+
+
+def estimate_faces(mesh: Mesh, profile: Profile) -> float:
+    """How many equilateral faces covering the surface at the model's size would just hold their
+    three corner labels and a seam id (the label placer's own test, :func:`.fit.fitting_scale`)."""
+    from ..mesh import mesh_from_arrays
+
+    mm = _mm(mesh, profile)
+    probe = mesh_from_arrays(np.array([[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [2.0, 2.0 * math.sqrt(3.0), 0.0]]),
+                             np.array([[0, 1, 2]]), name="probe")
+    grow = fitting_scale(probe, profile.labels, limit=64.0)
+    if not math.isfinite(grow):
+        return float(MIN_AUTO)
+    edge = 4.0 * grow
+    return float(mm.area.sum()) / (math.sqrt(3.0) / 4.0 * edge * edge)
 
 
 def _too_small(mesh: Mesh, profile: Profile, cand: _Candidates, floor: int) -> str:
@@ -273,24 +336,29 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
         return None
     where = profile.model.faces_where
     choice = None
+    if want != "auto" and int(want) > mesh.n_faces:
+        raise ConfigError(f"{where}: {want} faces is more than the {mesh.n_faces} of {mesh.name}; "
+                          f"give at most {mesh.n_faces}, or auto")
+    # a paper model is glued shut: a scanner's holes are closed first, so their rims make no slivers
+    holes = close_holes(mesh)
+    closed = holes.mesh
     if want == "auto":
-        choice, cand = choose_faces(mesh, profile, progress)
+        choice, cand = choose_faces(closed, profile, progress)
         simp = cand.get(choice.faces)
     else:
         want = int(want)                    # the profile reader allows a count or 'auto' only
-        if want > mesh.n_faces:
-            raise ConfigError(f"{where}: {want} faces is more than the {mesh.n_faces} of {mesh.name}; "
-                              f"give at most {mesh.n_faces}, or auto")
         try:
-            simp = simplify(mesh, int(want))
+            simp = simplify(closed, min(want, closed.n_faces))
         except MeshError as exc:
             raise ConfigError(f"{where}: {exc}") from None
     if simp is None:                                   # auto's choice is always one that simplified
-        simp = Simplification(mesh, mesh.n_faces, mesh.n_faces, topology(mesh.faces), 0.0)
+        simp = Simplification(closed, closed.n_faces, closed.n_faces, topology(closed.faces), 0.0)
+    simp = replace(simp, original_faces=mesh.n_faces)
     factor = model_scale(simp.mesh, profile.model, profile.source)
-    err = shape_error(mesh, simp.mesh, ERROR_SAMPLES).scaled(factor) if simp.mesh is not mesh else ShapeError(0.0, 0.0, 0)
+    err = (shape_error(closed, simp.mesh, ERROR_SAMPLES).scaled(factor) if simp.mesh is not closed
+           else ShapeError(0.0, 0.0, 0))
     extent, name = _extent(scaled_mesh(simp.mesh, factor), profile)
-    out = Simplified(simp, want, err, extent, name, choice)
+    out = Simplified(simp, want, err, extent, name, choice, holes.closed, holes.left_open)
     if want == "auto" and out.percent(err.mean) > AUTO_MEAN_ERROR:
         raise ConfigError(f"{where}: at this model size only {simp.mesh.n_faces} faces have room for their labels, "
                           f"and {simp.mesh.n_faces} faces leave the shape {out.percent(err.mean):.0f} % of its "

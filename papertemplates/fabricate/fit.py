@@ -13,6 +13,7 @@ every side. The boxes, margins, sizes and the greedy-with-retries choice are tho
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -105,6 +106,56 @@ def faces_fit(mesh: Mesh, cfg: LabelsProfile, faces: np.ndarray | None = None,
         if first_failure and bad.any():
             break
     return out
+
+
+def corner_options(mesh: Mesh, cfg: LabelsProfile, faces: np.ndarray) -> Options:
+    """The corner labels' options of `faces` (k,) of `mesh` (in mm), each laid flat on its own
+    (keys 0..k-1): made once and reused by :func:`labels_kept` for every level."""
+    faces = np.asarray(faces, dtype=np.int64)
+    return vertex_options(flat_faces(mesh)[faces], np.arange(len(faces)), mesh.faces[faces], cfg)
+
+
+def labels_kept(mesh: Mesh, cfg: LabelsProfile, faces: np.ndarray | None = None,
+                seams: int = ONE_SEAM, corners: Options | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """How many of its labels each face (of `faces`, default all) of `mesh` (in mm) places, laid
+    flat on its own: corner labels (k,) int 0-3 and seam ids (k,) int, each the fewest over the
+    variants of `seams` (see :func:`faces_fit`: with ONE_SEAM, whichever one side is cut).
+
+    corners : :func:`corner_options` of these faces, when already made (saves making them again)
+
+    This is what ``model.faces: auto`` counts: the share of corner labels a count keeps, as the
+    issue asks of the whole model, rather than whether every face keeps all three."""
+    if faces is None:
+        faces = np.arange(mesh.n_faces)
+    faces = np.asarray(faces, dtype=np.int64)
+    variants = [()] if seams == CORNERS or not cfg.edge else [(0,), (1,), (2,)] if seams == ONE_SEAM else [(0, 1, 2)]
+    n_ids = max(len(v) for v in variants)
+    kept_c = np.full(len(faces), 3 if cfg.vertex else 0, np.int64)
+    kept_s = np.full(len(faces), n_ids, np.int64)
+    if not len(faces) or (not cfg.vertex and not n_ids):
+        return kept_c, kept_s
+    if cfg.vertex and corners is None:
+        corners = corner_options(mesh, cfg, faces)
+    tri = flat_faces(mesh)[faces]
+    text = seam_id_text(mesh)
+    nv = len(variants)
+    local = np.arange(len(faces))
+    parts = []
+    for j, sides in enumerate(variants):
+        if sides:
+            rows = np.repeat(local, len(sides))
+            side = np.tile(np.asarray(sides), len(faces))
+            parts.append(edge_options([text] * len(rows), rows * nv + j, tri[rows], side,
+                                      np.zeros(len(rows), np.int64), cfg))
+        if corners is not None:
+            parts.append(replace(corners, key=corners.key * nv + j))   # each variant placed on its own
+    opts = Options.concat(parts)
+    _, lost = choose(opts, 0.5 * cfg.margin, cfg.min_size)
+    is_corner = opts.corner[lost] >= 0
+    where = opts.key[lost]                                             # face * nv + variant
+    lost_c = np.bincount(where[is_corner], minlength=len(faces) * nv).reshape(len(faces), nv)
+    lost_s = np.bincount(where[~is_corner], minlength=len(faces) * nv).reshape(len(faces), nv)
+    return kept_c - lost_c.max(axis=1), kept_s - lost_s.max(axis=1)
 
 
 #: the largest factor :func:`fitting_scale` looks for

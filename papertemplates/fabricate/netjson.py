@@ -53,6 +53,8 @@ def simplified_to_dict(out: SimplifiedFile) -> dict:
         "faces": s.mesh.n_faces,
         "requested": simplified.requested,
         "original_faces": s.original_faces,
+        "holes_closed": simplified.holes_closed,
+        "holes_open": simplified.holes_open,
         "topology": {"components": topo.components, "boundary_loops": topo.boundary_loops,
                      "euler": topo.euler, "manifold": topo.manifold, "closed": topo.closed},
         "shape_error": {"max_mm": round(e.max, 4), "mean_mm": round(e.mean, 4),
