@@ -462,6 +462,18 @@ def border_loops(faces: np.ndarray, n_vertices: int) -> list[list[int]] | None:
     return loops
 
 
+def _smallest_angle(a, b, c) -> float:
+    """Smallest angle (radians) of the 2-D triangle a, b, c."""
+    out = math.pi
+    for o, u, w in ((a, b, c), (b, c, a), (c, a, b)):
+        ux, uy, wx, wy = u[0] - o[0], u[1] - o[1], w[0] - o[0], w[1] - o[1]
+        lu, lw = math.hypot(ux, uy), math.hypot(wx, wy)
+        if lu == 0 or lw == 0:
+            return 0.0
+        out = min(out, math.acos(max(-1.0, min(1.0, (ux * wx + uy * wy) / (lu * lw)))))
+    return out
+
+
 def _ear_clip(p: np.ndarray) -> list[tuple[int, int, int]] | None:
     """Triangles (indices into `p`) filling the simple polygon `p` (n, 2), counter-clockwise;
     None when it is not simple enough to clip. Of the ears, the one with the largest smallest
@@ -489,8 +501,7 @@ def _ear_clip(p: np.ndarray) -> list[tuple[int, int, int]] | None:
             d3 = (a[0] - c[0]) * (r[:, 1] - c[1]) - (a[1] - c[1]) * (r[:, 0] - c[0])
             if ((d1 >= 0) & (d2 >= 0) & (d3 >= 0)).any():
                 continue
-            t = np.array([a, b, c])
-            quality = float(_min_angles(np.c_[t, np.zeros(3)][None])[0])
+            quality = _smallest_angle(a, b, c)
             if quality > best_q:
                 best, best_q = i, quality
         if best < 0:
@@ -581,7 +592,7 @@ FLIP_MAX_FACES = 6000
 RANK_SLACK = 1.3
 #: points per surface for the error that picks the best attempt, and the candidate faces per
 #: point (the nearest dense samples' faces; the reported error uses 8)
-_QUICK_SAMPLES = 2500
+_QUICK_SAMPLES = 1500
 _QUICK_NEIGHBOURS = 4
 
 

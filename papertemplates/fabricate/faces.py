@@ -174,7 +174,9 @@ class _Candidates:
         """How much every face of `mesh` holds (a level of this module), tested up to `upto`."""
         mm = _mm(mesh, self.profile)
         judged = np.nonzero(~rim_faces(mm))[0]
-        cfg = self.profile.labels
+        # at the smallest size only: where the placer drops labels it tries that size again, so what
+        # fits at it is what a face keeps, and one size is a fifth of the options
+        cfg = replace(self.profile.labels, size=self.profile.labels.min_size)
         level = _NONE
         if not len(judged):
             return _ALL_SEAMS
