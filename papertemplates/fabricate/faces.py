@@ -64,6 +64,8 @@ AUTO_MEAN_ERROR = 2.0
 #: :data:`~papertemplates.simplify.ATTEMPTS`, one per aggressiveness: the search must stay well
 #: inside fab's minute on a 69 000-face mesh)
 SEARCH_ATTEMPTS = ATTEMPTS[::2]
+#: % of the model's height (or size) the issue asks the shape to stay within at its largest
+SHAPE_AIM = 1.0
 #: points per surface for the shape error reported
 ERROR_SAMPLES = 60_000
 
@@ -102,6 +104,8 @@ class Simplified:
     holes_closed : holes of the input closed before simplifying (:func:`~papertemplates.simplify.close_holes`);
       the shape error is measured against the input with them closed
     holes_open : holes left open (too wide to be a scanner's gap, or a rim that cannot be clipped)
+    finer : for auto, when the shape is more than :data:`SHAPE_AIM` % off at its largest: the fewest
+      faces the search tried that were within it (None when none was)
     """
 
     simplification: Simplification
@@ -112,6 +116,7 @@ class Simplified:
     choice: FaceChoice | None = None
     holes_closed: int = 0
     holes_open: int = 0
+    finer: int | None = None
 
     @property
     def mesh(self) -> Mesh:
@@ -136,7 +141,7 @@ def _mm(mesh: Mesh, profile: Profile) -> Mesh:
 #: kept in the whole model; the rest of the margin is for the seam ids a fabricated face prints
 #: beside its corners. (Asking every face to hold all three, or 99 % of them, lets a few small
 #: faces at a feature stop the search: the dinosaur stopped at 87 faces, 37 % of its height off.)
-KEPT_SHARE = 0.97
+KEPT_SHARE = 0.98
 
 #: label ranks of a simplification: how much every one of its faces holds (see .fit)
 _NONE, _CORNERS, _ONE_SEAM, _ALL_SEAMS = 0, 1, 2, 3
@@ -148,18 +153,18 @@ class _Candidates:
     At each count the decimation attempts are ranked by how well their faces hold labels
     (:func:`papertemplates.simplify.simplify`'s `rank`), so the search sees the best
     labelled of several decimations, not one that happens to leave a sliver. A mesh of
-    more than :data:`~papertemplates.simplify.PRE_REDUCE` faces is reduced to that many
-    once, and the counts below it are made from that; every attempt is still measured
-    against the original.
+    more than `base_faces` faces is reduced to that many once, and the counts below it are
+    made from that; every attempt is still measured against the original.
     """
 
-    def __init__(self, mesh: Mesh, profile: Profile, progress=None, total: int = 1):
+    def __init__(self, mesh: Mesh, profile: Profile, progress=None, total: int = 1,
+                 base_faces: int = PRE_REDUCE):
         self.mesh, self.profile, self.progress = mesh, profile, progress
         self.reference = Reference.of(mesh, samples=2500)
         self.base = mesh
-        if mesh.n_faces > PRE_REDUCE:
+        if mesh.n_faces > base_faces:
             # one plain reduction: at this many faces the settings barely differ
-            self.base = simplify(mesh, PRE_REDUCE, self.reference, attempts=ATTEMPTS[4:5]).mesh
+            self.base = simplify(mesh, base_faces, self.reference, attempts=ATTEMPTS[4:5]).mesh
         self.simplified: dict[int, Simplification | None] = {}
         self.steps, self.total, self.t0 = 0, total, time.monotonic()
 
@@ -204,18 +209,6 @@ class _Candidates:
             except MeshError:
                 self.simplified[n] = None            # this count cannot keep the topology: not a candidate
         return self.simplified[n]
-
-    def refine(self, n: int) -> None:
-        """Simplify to the chosen count `n` again with every setting of
-        :data:`~papertemplates.simplify.ATTEMPTS`, ranked up to a seam id beside every side
-        (nearest the original among equals); kept when it still holds the corner labels."""
-        source = self.mesh if n >= self.base.n_faces else self.base
-        try:
-            s = simplify(source, n, self.reference, rank=self.rank, best_rank=_ALL_SEAMS)
-        except MeshError:
-            return
-        if s.rank is not None and s.rank >= _CORNERS:
-            self.simplified[n] = replace(s, original_faces=self.mesh.n_faces)
 
     def fits(self, n: int) -> bool:
         s = self.get(n)
@@ -274,7 +267,6 @@ def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoic
     chosen = _search(cand.fits, floor, n, start)
     if chosen is None:
         raise ConfigError(_too_small(mesh, profile, cand, floor))
-    cand.refine(chosen)
     if progress is not None:
         progress(Progress(cand.steps, cand.steps, 0.0))
     return FaceChoice(chosen, cand.steps), cand
@@ -361,6 +353,8 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
            else ShapeError(0.0, 0.0, 0))
     extent, name = _extent(scaled_mesh(simp.mesh, factor), profile)
     out = Simplified(simp, want, err, extent, name, choice, holes.closed, holes.left_open)
+    if want == "auto" and out.percent(err.max) > SHAPE_AIM:
+        out = replace(out, finer=_finer(cand, simp.mesh.n_faces, factor, out))
     if want == "auto" and out.percent(err.mean) > AUTO_MEAN_ERROR:
         raise ConfigError(f"{where}: at this model size only {simp.mesh.n_faces} faces have room for their labels, "
                           f"and {simp.mesh.n_faces} faces leave the shape {out.percent(err.mean):.0f} % of its "
@@ -369,21 +363,52 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
     return out
 
 
+def _finer(cand: _Candidates, chosen: int, factor: float, out: Simplified) -> int | None:
+    """The fewest faces above `chosen` among the counts `cand` made whose largest distance from
+    the original (the quick measure, at the model's size) is within :data:`SHAPE_AIM` %; when
+    none is, the largest count made scaled by its error over the aim (quadric decimation's error
+    falls about as the inverse of the face count). None when no count above `chosen` was made."""
+    last = None
+    for n in sorted(k for k, s in cand.simplified.items() if s is not None and k > chosen):
+        s = cand.simplified[n]
+        e = cand.reference.error(s.mesh.vertices, s.mesh.faces, samples=ERROR_SAMPLES // 10).scaled(factor)
+        if out.percent(e.max) <= SHAPE_AIM:
+            return n
+        last = (n, out.percent(e.max))
+    return None if last is None else math.ceil(last[0] * last[1] / SHAPE_AIM)
+
+
+def shape_note(profile: Profile, simplified: Simplified | None) -> list[str]:
+    """For auto, when the shape is further off than :data:`SHAPE_AIM` %: which model size would let
+    the faces that keep it carry their labels (faces of the size chosen, at `finer` faces: the
+    model grows by the square root of the ratio)."""
+    if simplified is None or simplified.finer is None or simplified.choice is None:
+        return []
+    n = simplified.mesh.n_faces
+    grow = math.sqrt(simplified.finer / n)
+    return [f"the shape is {simplified.percent(simplified.error.max):.1f} % of its {simplified.extent_name} off at "
+            f"its largest; about {simplified.finer} faces keep it within {SHAPE_AIM:g} %, and they have room for their "
+            f"labels from about {_size_text(profile, grow)}"]
+
+
 def advice(result: FabResult, profile: Profile, simplified: Simplified | None) -> list[str]:
     """What would fit every label when `result` dropped some: the model size at which every face
-    of the mesh fabricated has room for its corner labels and a seam id (:func:`.fit.fitting_scale`),
-    and, unless the run already used it, ``model.faces=auto``."""
+    of the mesh fabricated has room for its corner labels and a seam id (:func:`.fit.fitting_scale`)
+    or, the other way, about how many faces of this model would (the faces grow as the square of
+    that size), and, unless the run already used it, ``model.faces=auto``; then :func:`shape_note`."""
     if dropped_count(result) == 0:
-        return []
+        return shape_note(profile, simplified)
     out = []
     n = result.mesh.n_faces
     grow = fitting_scale(result.mesh, profile.labels)
     if math.isfinite(grow) and grow > 1.0:
-        out.append(f"{_size_text(profile, grow)} would give every one of these {n} faces room for its labels")
+        fewer = max(MIN_AUTO, int(n / (grow * grow)))
+        out.append(f"{_size_text(profile, grow)} would give every one of these {n} faces room for its labels "
+                   f"(or, at this size, about model.faces={fewer})")
     elif not math.isfinite(grow):
         out.append(f"no model size up to {FIT_LIMIT:g} times this one gives every one of these {n} faces "
                    "room for its labels")
     if simplified is None or simplified.requested != "auto":
         out.append("model.faces=auto (--faces auto) would simplify to the most faces that each have room "
                    "for their corner labels at this size")
-    return out
+    return out + shape_note(profile, simplified)
