@@ -46,14 +46,22 @@ def _simplified(tmp_path: Path, name: str, faces: int) -> Path:
 #: Not yet zero on the larger meshes (measured: 38 of 2240 sides on bunny-mc1908, 6 of 452 on the
 #: 400-face bunny): the placer turns an id only along the face's three sides, and a face with two
 #: or three seam sides may hold one id alone but not all of them.
+#: The "auto" cases are the issue's: ``model.faces: auto`` at 200 mm (holes closed, simplified as
+#: ``fab --faces auto`` does), every seam id on both sides, at least 95 % of the vertex labels. The
+#: 69k bunny (454 faces) keeps 95.8 % with fab's optimizer (benchmarks/bench_simplify.py) but 94.1 %
+#: with the 10 optimizer steps the tests run (more templates, so more seam ids in faces): 0.94 here.
 CASES = {
     "sphere": ("sphere56.obj", "150mm", None, 1.0, 0),
     "bunny-mc1908": ("bunny-mc1908.obj", "300mm", None, 0.62, 40),
     "bunny-69k-400": ("bunny-zipper-69k.ply", "200mm", 400, 0.75, 8),
+    "dino-auto": ("dino-mc5492.obj", "200mm", "auto", 0.95, 0),
+    "bunny-69k-auto": ("bunny-zipper-69k.ply", "200mm", "auto", 0.94, 0),
 }
+_SLOW = {"bunny-69k-auto"}
 
 
-@pytest.fixture(scope="module", params=list(CASES))
+@pytest.fixture(scope="module", params=[pytest.param(c, marks=pytest.mark.slow) if c in _SLOW else c
+                                        for c in CASES])
 def printed(request, tmp_path_factory):
     """(case, fabrication result, net JSON, texts per sheet) of a PDF made as `fab` makes it."""
     import io
@@ -67,8 +75,14 @@ def printed(request, tmp_path_factory):
 
     name, height, faces, _, _ = CASES[request.param]
     out = tmp_path_factory.mktemp(request.param)
-    mesh = load_mesh(DATA / name if faces is None else _simplified(out, name, faces))
-    profile = load_profile("a4-print", [f"model.height={height}"])
+    if faces == "auto":
+        from papertemplates.fabricate.faces import prepare
+
+        profile = load_profile("a4-print", [f"model.height={height}", "model.faces=auto"])
+        mesh = prepare(load_mesh(DATA / name), profile).mesh
+    else:
+        mesh = load_mesh(DATA / name if faces is None else _simplified(out, name, faces))
+        profile = load_profile("a4-print", [f"model.height={height}"])
     result = fabricate(mesh, profile)
     pdf = render_pdf(result.fabrication, result.mesh, style_from_profile(profile))
     reader = pypdf.PdfReader(io.BytesIO(pdf))

@@ -30,6 +30,7 @@ from papertemplates.fabricate.fit import (
     ONE_SEAM,
     faces_fit,
     fitting_scale,
+    labels_kept,
     rim_faces,
 )
 from papertemplates.fabricate.scale import model_scale, scaled_mesh
@@ -39,6 +40,8 @@ from papertemplates.simplify import (
     Reference,
     _distances,
     _drop_fins,
+    border_loops,
+    close_holes,
     coarsen_boundary,
     flip_slivers,
     obj_bytes,
@@ -322,6 +325,76 @@ def test_rim_faces_are_the_faces_touching_a_hole():
     assert not rim_faces(shared("sphere56")).any()
 
 
+def _signed_volume(m) -> float:
+    t = m.vertices[m.faces]
+    return float(np.einsum("ij,ij->i", t[:, 0], np.cross(t[:, 1], t[:, 2])).sum() / 6.0)
+
+
+def test_close_holes_closes_the_bunny_without_moving_it():
+    """The 69k bunny's five holes (the scanner saw nothing under it) closed: a closed manifold
+    sphere, winding consistent (so no face turned over: the volume is the outside's), the
+    input's vertices and faces untouched, each hole's faces spanning its rim only, and the new
+    faces as large as the openings (their total area close to the rims' vector areas)."""
+    m = shared("bunny-zipper-69k")
+    loops = border_loops(m.faces, len(m.vertices))
+    assert loops is not None and len(loops) == 5
+    c = close_holes(m)
+    assert (c.closed, c.left_open) == (5, 0)
+    t = topology(c.mesh.faces, len(c.mesh.vertices))
+    assert t.closed and (t.components, t.euler) == (1, 2)
+    assert np.array_equal(c.mesh.vertices, m.vertices)
+    assert np.array_equal(c.mesh.faces[:m.n_faces], m.faces)
+    new = c.mesh.faces[m.n_faces:]
+    assert len(new) == sum(len(lp) - 2 for lp in loops)            # a triangulated polygon
+    rim = np.unique(np.concatenate(loops))
+    assert np.isin(new, rim).all()
+    assert _signed_volume(c.mesh) > 0
+    opening = sum(np.linalg.norm(0.5 * np.cross(m.vertices[lp], m.vertices[np.roll(lp, -1)]).sum(0))
+                  for lp in loops)
+    area = float(c.mesh.area[m.n_faces:].sum())
+    assert opening <= area <= 1.2 * opening                         # near flat over each rim
+
+
+def test_close_holes_leaves_a_wide_opening_and_closed_meshes_alone():
+    """A bowl (a sphere cut in half) is open by design: its rim is a third of its surface, more
+    than HOLE_SHARE, and stays open; a closed mesh is returned as it is."""
+    sphere = shared("sphere56")
+    assert close_holes(sphere).mesh is sphere and close_holes(sphere).closed == 0
+    up = sphere.vertices[sphere.faces].mean(axis=1)[:, 1] > 0
+    bowl = mesh_from_arrays(sphere.vertices, sphere.faces[up], name="bowl")
+    assert topology(bowl.faces, len(bowl.vertices)).boundary_loops == 1
+    c = close_holes(bowl)
+    assert (c.closed, c.left_open) == (0, 1) and c.mesh is bowl
+    # the same bowl closed when the share allows it: one cap, closed and consistently wound
+    capped = close_holes(bowl, share=1.0)
+    assert capped.closed == 1 and topology(capped.mesh.faces, len(capped.mesh.vertices)).closed
+
+
+def test_auto_on_the_closed_bunny_keeps_it_closed_unturned_and_near():
+    """fab's path (holes closed, then auto at 200 mm): the mesh unfolded is closed and manifold,
+    no face turned over against the original surface (each face's normal within 90 degrees of the
+    original's nearest face, but for a few at thin features), and the shape within bounds."""
+    original = shared("bunny-zipper-69k")
+    prof = load_profile("a4-print", ["model.height=200mm", "model.faces=auto"])
+    s = prepare(original, prof)
+    m = s.mesh
+    t = topology(m.faces, len(m.vertices))
+    assert t.closed and t.euler == 2 and s.holes_closed == 5
+    assert 300 <= m.n_faces <= 700 and _signed_volume(m) > 0
+    closed = close_holes(original).mesh
+    ref = Reference.of(closed, samples=20_000)
+    centres = m.vertices[m.faces].mean(axis=1)
+    _, idx = ref.tree.query(centres, k=1)
+    near = ref.dense_face[idx]
+
+    def unit(tri):
+        n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+    agree = np.einsum("ij,ij->i", unit(m.vertices[m.faces]), unit(closed.vertices[closed.faces[near]]))
+    assert (agree > 0).mean() >= 0.97, (agree <= 0).sum()
+    assert s.percent(s.error.mean) < 0.5 and s.percent(s.error.max) < 3.0
+
+
 def test_search_finds_the_largest_passing_count():
     calls = []
 
@@ -337,6 +410,10 @@ def test_search_finds_the_largest_passing_count():
     assert _search(lambda k: True, 20, 300) == 300
     assert _search(lambda k: False, 20, 300) is None
     assert _largest(lambda k: k <= 100, 50, 200) in range(98, 101)
+    # from an estimate: the same answer; and below it when nothing above passes
+    assert _search(threshold, 20, 5000, start=300) in range(723, 738)
+    assert _search(lambda k: k <= 60, 20, 5000, start=300) in range(59, 61)
+    assert _search(lambda k: False, 20, 300, start=100) is None
 
 
 # --- model.faces ------------------------------------------------------------------
@@ -369,9 +446,12 @@ def test_auto_picks_a_count_whose_faces_hold_their_labels():
     assert 100 < m.n_faces < 1000 and s.choice is not None and s.choice.faces >= m.n_faces - 10
     assert seen and seen[-1].done == seen[-1].total
     mm = scaled_mesh(m, model_scale(m, prof.model))
-    # at least FIT_SHARE of the faces hold their corner labels, each nearest its own corner
-    from papertemplates.fabricate.faces import FIT_SHARE
-    assert faces_fit(mm, prof.labels, seams=CORNERS).mean() >= FIT_SHARE - 0.005
+    # the faces, each on its own, place at least KEPT_SHARE of the corner labels (each nearest its
+    # own corner) at the smallest size, and most faces hold all three at the label sizes
+    from papertemplates.fabricate.faces import KEPT_SHARE
+    corners, _ = labels_kept(mm, replace(prof.labels, size=prof.labels.min_size), seams=CORNERS)
+    assert corners.sum() >= KEPT_SHARE * 3 * m.n_faces
+    assert faces_fit(mm, prof.labels, seams=CORNERS).mean() >= 0.9
     assert s.extent_name == "height" and s.extent == pytest.approx(200.0)
     assert s.percent(s.error.mean) < 1.0 and s.percent(s.error.max) < 5.0
     result = fabricate(m, prof)
@@ -456,7 +536,11 @@ def test_fab_faces_600_on_the_69k_bunny_checks(tmp_path, capsys):
     obj = tmp_path / "bunny-zipper-69k-simplified.obj"
     m = load_mesh(obj)
     t = topology(m.faces)
-    assert _within(m.n_faces, 600) and t.manifold and t.boundary_loops == 5
+    # the five holes are closed first (a paper model is glued shut): closed, manifold, a sphere
+    assert _within(m.n_faces, 600) and t.closed and (t.components, t.euler) == (1, 2)
+    s = json.loads((tmp_path / "bunny-zipper-69k.json").read_text())["simplified"]
+    assert s["holes_closed"] == 5 and s["holes_open"] == 0 and s["topology"]["closed"]
+    assert s["shape_error"]["max_percent"] < 2.0 and s["shape_error"]["mean_percent"] < 0.3
     code, out, err = _run(capsys, "check", str(obj), str(tmp_path / "bunny-zipper-69k.json"))
     assert code == 0 and "every invariant holds" in out, out + err
 
