@@ -386,9 +386,10 @@ def shape_note(profile: Profile, simplified: Simplified | None) -> list[str]:
         return []
     n = simplified.mesh.n_faces
     grow = math.sqrt(simplified.finer / n)
-    return [f"the shape is {simplified.percent(simplified.error.max):.1f} % of its {simplified.extent_name} off at "
-            f"its largest; about {simplified.finer} faces keep it within {SHAPE_AIM:g} %, and they have room for their "
-            f"labels from about {_size_text(profile, grow)}"]
+    off = simplified.percent(simplified.error.max)
+    return [(f"the shape is {off:.1f} % of its {simplified.extent_name} off at its largest; about "
+             f"{simplified.finer} faces keep it within {SHAPE_AIM:g} %, and they have room for their labels "
+             f"from about {_size_text(profile, grow)}")]
 
 
 def advice(result: FabResult, profile: Profile, simplified: Simplified | None) -> list[str]:
