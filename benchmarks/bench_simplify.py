@@ -6,7 +6,10 @@ For each mesh: the whole command as a user runs it (load, simplify, unfold, tabs
 layout, writing the PDF, the SVGs, the JSON and NAME-simplified.obj into a temporary
 folder), then ``papertemplates check`` of the net against the OBJ it names. Reported: the
 face count, the shape error (largest and mean distance to the original, as % of the model
-height), vertex labels and seam-id copies kept, templates, sheets, and the seconds taken.
+height), vertex labels and seam-id copies kept, templates, sheets, and the seconds taken;
+then, where Blender and /work/shared/tools/epm_run.py are there, how many islands Blender's
+Export Paper Model makes of the same NAME-simplified.obj on the same printable area (EPM's
+islands have no tabs; ours fit the area with theirs).
 """
 
 from __future__ import annotations
@@ -15,6 +18,9 @@ import argparse
 import contextlib
 import io
 import json
+import os
+import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -23,10 +29,22 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from papertemplates.cli import main as cli_main  # noqa: E402
+from papertemplates.cli import main as cli_main
 
 DATA = ROOT / "tests" / "data"
 MESHES = ["bunny-zipper-69k.ply", "dino-mc5492.obj", "bunny-mc1908.obj"]
+EPM = "/work/shared/tools/epm_run.py"
+
+
+def epm_islands(obj: Path, width: float, height: float) -> str:
+    """Islands Export Paper Model makes of `obj` on pages of `width` x `height` mesh units ('-' when
+    Blender or the script is not there, or it fails)."""
+    if not (shutil.which("blender") and os.path.exists(EPM)):
+        return "-"
+    r = subprocess.run(["blender", "-b", "--factory-startup", "--python", EPM, "--", str(obj), str(width), str(height)],
+                       check=False, capture_output=True, text=True, timeout=600)
+    line = [ln for ln in r.stdout.splitlines() if ln.startswith("EPMRESULT")]
+    return str(json.loads(line[-1].split(" ", 1)[1])["islands"]) if line else "failed"
 
 
 def main() -> None:
@@ -38,8 +56,8 @@ def main() -> None:
     args = ap.parse_args()
     print(f"profile {args.profile}, model.height={args.height}, --faces {args.faces}")
     print("| mesh | faces | shape error max / mean (% of height) | vertex labels kept | seam ids kept "
-          "| templates | sheets | whole fab s | check |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "| templates | EPM islands | sheets | whole fab s | check |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for name in args.meshes or MESHES:
         path = Path(name) if Path(name).exists() else DATA / name
         with tempfile.TemporaryDirectory() as out:
@@ -50,12 +68,14 @@ def main() -> None:
                                "--set", f"model.height={args.height}"])
             seconds = time.perf_counter() - t0
             if rc != 0:
-                print(f"| {path.stem} | fab failed (exit {rc}) | | | | | | {seconds:.1f} | |")
+                print(f"| {path.stem} | fab failed (exit {rc}) | | | | | | | {seconds:.1f} | |")
                 continue
             data = json.loads((Path(out) / f"{path.stem}.json").read_text())
             s = data["simplified"]
             with contextlib.redirect_stdout(io.StringIO()):
                 check = cli_main(["check", str(Path(out) / s["file"]), str(Path(out) / f"{path.stem}.json")])
+            x0, y0, x1, y1 = data["sheets"][0]["printable"]
+            epm = epm_islands(Path(out) / s["file"], (x1 - x0) / data["scale"], (y1 - y0) / data["scale"])
         e = s["shape_error"]
         faces = s["faces"]
         dropped = data["dropped_labels"]
@@ -64,7 +84,7 @@ def main() -> None:
         s_kept = 1 - len(dropped["edge"]) / copies if copies else 1.0
         print(f"| {path.stem} | {s['original_faces']} -> {faces} | {e['max_percent']:.2f} / {e['mean_percent']:.2f} "
               f"({e['max_mm']:.1f} / {e['mean_mm']:.2f} mm) | {100 * v_kept:.1f} % | {100 * s_kept:.1f} % "
-              f"| {len(data['templates'])} | {len(data['sheets'])} | {seconds:.1f} | "
+              f"| {len(data['templates'])} | {epm} | {len(data['sheets'])} | {seconds:.1f} | "
               f"{'OK' if check == 0 else 'FAIL'} |", flush=True)
 
 

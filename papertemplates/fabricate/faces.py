@@ -369,8 +369,8 @@ def _finer(cand: _Candidates, chosen: int, factor: float, out: Simplified) -> in
     none is, the largest count made scaled by its error over the aim (quadric decimation's error
     falls about as the inverse of the face count). None when no count above `chosen` was made."""
     last = None
-    for n in sorted(k for k, s in cand.simplified.items() if s is not None and k > chosen):
-        s = cand.simplified[n]
+    made = sorted((k, s) for k, s in cand.simplified.items() if s is not None and k > chosen)
+    for n, s in made:
         e = cand.reference.error(s.mesh.vertices, s.mesh.faces, samples=ERROR_SAMPLES // 10).scaled(factor)
         if out.percent(e.max) <= SHAPE_AIM:
             return n
