@@ -55,7 +55,7 @@ from .scale import model_scale, scaled_mesh
 #: the fewest faces `auto` goes down to: fewer is no longer the model
 MIN_AUTO = 20
 #: `auto` stops when the largest count that fits and the smallest that does not are this close
-PRECISION = 0.02
+PRECISION = 0.04
 #: auto refuses a count whose mean distance from the original exceeds this % of the model's
 #: height (or size): the shape is no longer the model's (a 5492-face dinosaur 30 mm tall has room
 #: for its labels at 18 faces, 16 % off on average)
@@ -232,9 +232,10 @@ def _search(test, floor: int, top: int, start: int | None = None) -> int | None:
 
     Counts double from `start` (default `floor`; an estimate saves the counts far below the
     answer) until two in a row fail after one passed (a single failure among passes is a
-    decimation's bad luck, two mean the faces got too small), then the interval above the
-    largest passing count is halved (:func:`_largest`). When nothing from `start` up passes,
+    decimation's bad luck, two mean the faces got too small; one, from twice an estimated
+    `start` up), then the interval above the largest passing count is halved (:func:`_largest`). When nothing from `start` up passes,
     the counts from `floor` to `start` are tried the same way."""
+    estimated = start is not None
     start = floor if start is None else min(max(start, floor), top)
     grid = [start]
     while grid[-1] < top:
@@ -245,7 +246,9 @@ def _search(test, floor: int, top: int, start: int | None = None) -> int | None:
             last_ok, failed = i, 0
         else:
             failed += 1
-            if last_ok is not None and failed >= 2:
+            # past twice an estimate, one failure is enough: the next count (twice as many faces,
+            # the dearest to make) would fail all the more
+            if last_ok is not None and (failed >= 2 or (estimated and k >= 2 * start)):
                 break
     if last_ok is None:
         return _search(test, floor, start - 1) if start > floor else None
