@@ -160,8 +160,7 @@ class _Candidates:
     def __init__(self, mesh: Mesh, profile: Profile, progress=None, total: int = 1,
                  base_faces: int = PRE_REDUCE):
         self.mesh, self.profile, self.progress = mesh, profile, progress
-        # the points of the shape error reported; the search measures a few thousand of them
-        self.reference = Reference.of(mesh, samples=ERROR_SAMPLES)
+        self.reference = Reference.of(mesh, samples=2500)
         self.base = mesh
         if mesh.n_faces > base_faces:
             # one plain reduction: at this many faces the settings barely differ
@@ -340,11 +339,9 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
     # a paper model is glued shut: a scanner's holes are closed first, so their rims make no slivers
     holes = close_holes(mesh)
     closed = holes.mesh
-    reference = None
     if want == "auto":
         choice, cand = choose_faces(closed, profile, progress)
         simp = cand.get(choice.faces)
-        reference = cand.reference
     else:
         want = int(want)                    # the profile reader allows a count or 'auto' only
         try:
@@ -355,7 +352,7 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
         simp = Simplification(closed, closed.n_faces, closed.n_faces, topology(closed.faces), 0.0)
     simp = replace(simp, original_faces=mesh.n_faces)
     factor = model_scale(simp.mesh, profile.model, profile.source)
-    err = (shape_error(reference or closed, simp.mesh, ERROR_SAMPLES).scaled(factor) if simp.mesh is not closed
+    err = (shape_error(closed, simp.mesh, ERROR_SAMPLES).scaled(factor) if simp.mesh is not closed
            else ShapeError(0.0, 0.0, 0))
     extent, name = _extent(scaled_mesh(simp.mesh, factor), profile)
     out = Simplified(simp, want, err, extent, name, choice, holes.closed, holes.left_open)
