@@ -397,18 +397,17 @@ def shape_note(profile: Profile, simplified: Simplified | None) -> list[str]:
 
 def advice(result: FabResult, profile: Profile, simplified: Simplified | None) -> list[str]:
     """What would fit every label when `result` dropped some: the model size at which every face
-    of the mesh fabricated has room for its corner labels and a seam id (:func:`.fit.fitting_scale`)
-    or, the other way, about how many faces of this model would (the faces grow as the square of
-    that size), and, unless the run already used it, ``model.faces=auto``; then :func:`shape_note`."""
+    of the mesh fabricated has room for its corner labels and a seam id (:func:`.fit.fitting_scale`),
+    and, unless the run already used it, ``model.faces=auto``; then :func:`shape_note`. (No face
+    count is offered: below some count a mesh cannot keep its topology, the dinosaur's under
+    about 64, which a count scaled from the size would not know.)"""
     if dropped_count(result) == 0:
         return shape_note(profile, simplified)
     out = []
     n = result.mesh.n_faces
     grow = fitting_scale(result.mesh, profile.labels)
     if math.isfinite(grow) and grow > 1.0:
-        fewer = max(MIN_AUTO, int(n / (grow * grow)))
-        out.append(f"{_size_text(profile, grow)} would give every one of these {n} faces room for its labels "
-                   f"(or, at this size, about model.faces={fewer})")
+        out.append(f"{_size_text(profile, grow)} would give every one of these {n} faces room for its labels")
     elif not math.isfinite(grow):
         out.append(f"no model size up to {FIT_LIMIT:g} times this one gives every one of these {n} faces "
                    "room for its labels")
