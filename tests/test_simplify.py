@@ -555,3 +555,30 @@ def test_auto_refuses_a_count_that_is_no_longer_the_shape(tmp_path, capsys):
     assert err.startswith("papertemplates: error: --faces auto: ") and "off on average" in err
     assert "model.height" in err
     assert not out_dir.exists() or not os.listdir(out_dir)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, faces", [("bunny-zipper-69k", "600"), ("dino-mc5492", "auto")])
+def test_simplified_models_cut_out_and_fold_back(name, faces):
+    """The issue's meshes as `fab --faces` makes them (holes closed, simplified), on the Cameo
+    profile: the virtual cut runs every sheet's cut file over it and one piece per template falls
+    out, equal to its faces and tabs; the virtual fold lands every vertex on the simplified mesh."""
+    from papertemplates.devices import load_device
+    from papertemplates.plot import fold_actions, write_sheet
+    from papertemplates.verify import job_strokes, virtual_cut
+    from papertemplates.verify.fold import LAND_TOL, fold_sheet
+
+    prof = load_profile("a4-cutter.yaml", ["model.height=200mm", f"model.faces={faces}"])
+    s = prepare(shared(name), prof)
+    assert topology(s.mesh.faces, len(s.mesh.vertices)).closed
+    if faces != "auto":
+        assert _within(s.mesh.n_faces, int(faces))
+    result = fabricate(s.mesh, prof)
+    device = load_device(prof.device)
+    folds = fold_actions(device, prof.folds.score)
+    for sheet in result.fabrication.sheets:
+        cut = virtual_cut(sheet, job_strokes(write_sheet(sheet, device, folds), sheet, device), device, folds)
+        assert cut.ok and cut.pieces_out == len(sheet.templates), "; ".join(cut.problems[:8])
+        assert all(t.pieces == 1 and t.loose_tabs == 0 and t.cut_faces == 0 for t in cut.templates)
+        fold = fold_sheet(sheet, result.mesh)
+        assert fold.ok and fold.unreached == 0 and fold.max_deviation <= LAND_TOL, "; ".join(fold.problems[:8])
