@@ -1,16 +1,18 @@
 """``model.faces``: simplify the mesh before fabrication, to a count or to as many faces as can
 carry their labels, and say what would give every label room when a run drops some.
 
-``model.faces: auto`` is the most faces at which every face of the simplified mesh, laid
-flat at the model's size, holds its three corner labels (:func:`.fit.faces_fit`,
-``CORNERS``; faces touching a hole's rim are not counted: a hole small for the model's
-triangles makes them thin at any count). The count is searched by doubling from
-:data:`MIN_AUTO` until two counts in a row fail, then halving the interval above the
-largest that passed (on a log scale, to :data:`PRECISION`). At each count the
-decimations of :func:`papertemplates.simplify.simplify` are ranked by how much their
-faces hold (corners; corners and any one seam id; corners and a seam id on every side),
-nearest the original among equals. A count that leaves the shape more than
-:data:`AUTO_MEAN_ERROR` % off on average is refused.
+Holes small enough to be a scanner's gaps are closed first
+(:func:`papertemplates.simplify.close_holes`): a paper model is glued shut.
+
+``model.faces: auto`` is the most faces at which the faces of the simplified mesh, each laid
+flat at the model's size, place :data:`KEPT_SHARE` of their corner labels
+(:func:`.fit.labels_kept` at ``labels.min_size``; faces touching a hole left open are not
+counted: a hole small for the model's triangles makes them thin at any count). The count is
+searched by doubling from an estimate (:func:`estimate_faces`) until counts fail, then halving
+the interval above the largest that passed (on a log scale, to :data:`PRECISION`). At each count
+the decimations of :data:`SEARCH_ATTEMPTS` are tried nearest the original first, and the first
+whose labels pass is taken. A count that leaves the shape more than :data:`AUTO_MEAN_ERROR` %
+off on average is refused.
 
 Whether every label then fits depends on the unfolding (a face may print a seam id or
 two besides its corners, a tab may be too short for its id): ``fab`` counts what it
@@ -41,10 +43,8 @@ from ..simplify import (
 )
 from .build import FabResult
 from .fit import (
-    ALL_SEAMS,
     CORNERS,
     FIT_LIMIT,
-    ONE_SEAM,
     corner_options,
     fitting_scale,
     labels_kept,
@@ -104,8 +104,8 @@ class Simplified:
     holes_closed : holes of the input closed before simplifying (:func:`~papertemplates.simplify.close_holes`);
       the shape error is measured against the input with them closed
     holes_open : holes left open (too wide to be a scanner's gap, or a rim that cannot be clipped)
-    finer : for auto, when the shape is more than :data:`SHAPE_AIM` % off at its largest: the fewest
-      faces the search tried that were within it (None when none was)
+    finer : for auto, when the shape is more than :data:`SHAPE_AIM` % off at its largest: about how
+      many faces keep it within that (see :func:`_finer`)
     """
 
     simplification: Simplification
@@ -143,8 +143,8 @@ def _mm(mesh: Mesh, profile: Profile) -> Mesh:
 #: faces at a feature stop the search: the dinosaur stopped at 87 faces, 37 % of its height off.)
 KEPT_SHARE = 0.98
 
-#: label ranks of a simplification: how much every one of its faces holds (see .fit)
-_NONE, _CORNERS, _ONE_SEAM, _ALL_SEAMS = 0, 1, 2, 3
+#: label ranks of a simplification: whether its faces hold their corner labels (see .fit)
+_NONE, _CORNERS = 0, 1
 
 
 class _Candidates:
@@ -153,18 +153,18 @@ class _Candidates:
     At each count the decimation attempts are ranked by how well their faces hold labels
     (:func:`papertemplates.simplify.simplify`'s `rank`), so the search sees the best
     labelled of several decimations, not one that happens to leave a sliver. A mesh of
-    more than `base_faces` faces is reduced to that many once, and the counts below it are
-    made from that; every attempt is still measured against the original.
+    more than :data:`~papertemplates.simplify.PRE_REDUCE` faces is reduced to that many
+    once, and the counts below it are made from that; every attempt is still measured
+    against the original.
     """
 
-    def __init__(self, mesh: Mesh, profile: Profile, progress=None, total: int = 1,
-                 base_faces: int = PRE_REDUCE):
+    def __init__(self, mesh: Mesh, profile: Profile, progress=None, total: int = 1):
         self.mesh, self.profile, self.progress = mesh, profile, progress
         self.reference = Reference.of(mesh, samples=2500)
         self.base = mesh
-        if mesh.n_faces > base_faces:
+        if mesh.n_faces > PRE_REDUCE:
             # one plain reduction: at this many faces the settings barely differ
-            self.base = simplify(mesh, base_faces, self.reference, attempts=ATTEMPTS[4:5]).mesh
+            self.base = simplify(mesh, PRE_REDUCE, self.reference, attempts=ATTEMPTS[4:5]).mesh
         self.simplified: dict[int, Simplification | None] = {}
         self.steps, self.total, self.t0 = 0, total, time.monotonic()
 
@@ -175,27 +175,20 @@ class _Candidates:
             elapsed = time.monotonic() - self.t0
             self.progress(Progress(self.steps, self.total, elapsed / self.steps * (self.total - self.steps)))
 
-    def rank(self, mesh: Mesh, upto: int = _ALL_SEAMS) -> int:
-        """How much every face of `mesh` holds (a level of this module), tested up to `upto`."""
+    def rank(self, mesh: Mesh) -> int:
+        """_CORNERS when the faces of `mesh` place :data:`KEPT_SHARE` of their corner labels, else _NONE.
+
+        (Levels with seam ids were ranked too, to choose among decimations; with the search
+        taking the nearest decimation that passes, they no longer decide anything.)"""
         mm = _mm(mesh, self.profile)
         judged = np.nonzero(~rim_faces(mm))[0]
         # at the smallest size only: where the placer drops labels it tries that size again, so what
         # fits at it is what a face keeps, and one size is a fifth of the options
         cfg = replace(self.profile.labels, size=self.profile.labels.min_size)
-        level = _NONE
-        if not len(judged):
-            return _ALL_SEAMS
-        options = corner_options(mm, cfg, judged) if cfg.vertex else None
-        for seams, good in ((CORNERS, _CORNERS), (ONE_SEAM, _ONE_SEAM), (ALL_SEAMS, _ALL_SEAMS)):
-            if good > upto:
-                break
-            corners, ids = labels_kept(mm, cfg, judged, seams=seams, corners=options)
-            if cfg.vertex and corners.sum() < KEPT_SHARE * 3 * len(judged):
-                break
-            if cfg.edge and seams and ids.sum() < KEPT_SHARE * seams * len(judged):
-                break
-            level = good
-        return level
+        if not len(judged) or not cfg.vertex:
+            return _CORNERS
+        corners, _ = labels_kept(mm, cfg, judged, seams=CORNERS, corners=corner_options(mm, cfg, judged))
+        return _CORNERS if corners.sum() >= KEPT_SHARE * 3 * len(judged) else _NONE
 
     def get(self, n: int) -> Simplification | None:
         if n not in self.simplified:
@@ -203,8 +196,8 @@ class _Candidates:
             source = self.mesh if n >= self.base.n_faces else self.base
             try:
                 # the nearest decimation that holds the corner labels: the search only asks that
-                s = simplify(source, n, self.reference, rank=lambda m: self.rank(m, _CORNERS),
-                             best_rank=_CORNERS, attempts=SEARCH_ATTEMPTS)
+                s = simplify(source, n, self.reference, rank=self.rank, best_rank=_CORNERS,
+                             attempts=SEARCH_ATTEMPTS)
                 self.simplified[n] = replace(s, original_faces=self.mesh.n_faces)
             except MeshError:
                 self.simplified[n] = None            # this count cannot keep the topology: not a candidate
