@@ -6,6 +6,9 @@ that step: quadric edge collapse by fast-simplification (the decimator trimesh's
 ``simplify_quadric_decimation`` uses), which removes edges where the surface is
 flattest first, so features and the silhouette go last.
 
+:func:`close_holes` closes the holes small enough to be a scanner's gaps (``fab`` does so
+before simplifying: a paper model is glued shut, and a hole's rim makes thin faces).
+
 What the decimator does not promise is checked and repaired here:
 
 * the result is compared with the input's topology (connected pieces, boundary
