@@ -813,15 +813,16 @@ def _distances(points: np.ndarray, triangles: np.ndarray, tree, dense_face: np.n
     return out
 
 
-def shape_error(original: Mesh | Reference, simplified: Mesh, samples: int = 60_000) -> ShapeError:
+def shape_error(original: Mesh | Reference, simplified: Mesh, samples: int = 60_000, k: int = 8) -> ShapeError:
     """How far `simplified` lies from `original`, both ways (Hausdorff-style), in mesh units.
 
     Points are every vertex plus `samples` area-weighted random points on each surface;
     each is measured exactly against the candidate faces of the other surface found
     through a KD-tree of that surface's own denser samples, so no point's distance is
-    under-reported (the largest distance may lie between the points measured)."""
+    under-reported (the largest distance may lie between the points measured); `k` candidate
+    faces per point (fewer can only over-report)."""
     ref = original if isinstance(original, Reference) else Reference.of(original, samples=samples)
-    return ref.error(simplified.vertices, simplified.faces)
+    return ref.error(simplified.vertices, simplified.faces, k=k)
 
 
 # --- output -------------------------------------------------------------------

@@ -66,8 +66,11 @@ AUTO_MEAN_ERROR = 2.0
 SEARCH_ATTEMPTS = ATTEMPTS[::2]
 #: % of the model's height (or size) the issue asks the shape to stay within at its largest
 SHAPE_AIM = 1.0
-#: points per surface for the shape error reported
+#: points per surface for the shape error reported, and candidate faces per point (the faces of
+#: its nearest dense samples; 4 instead of 8 halves the time on the 69k bunny, the same largest
+#: distance, the mean 0.3 % higher: fewer candidates can only over-report)
 ERROR_SAMPLES = 60_000
+ERROR_NEIGHBOURS = 4
 
 
 @dataclass(frozen=True)
@@ -345,7 +348,7 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
         simp = Simplification(closed, closed.n_faces, closed.n_faces, topology(closed.faces), 0.0)
     simp = replace(simp, original_faces=mesh.n_faces)
     factor = model_scale(simp.mesh, profile.model, profile.source)
-    err = (shape_error(closed, simp.mesh, ERROR_SAMPLES).scaled(factor) if simp.mesh is not closed
+    err = (shape_error(closed, simp.mesh, ERROR_SAMPLES, k=ERROR_NEIGHBOURS).scaled(factor) if simp.mesh is not closed
            else ShapeError(0.0, 0.0, 0))
     extent, name = _extent(scaled_mesh(simp.mesh, factor), profile)
     out = Simplified(simp, want, err, extent, name, choice, holes.closed, holes.left_open)
