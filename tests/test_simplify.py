@@ -435,9 +435,9 @@ def test_profile_key_model_faces(tmp_path):
 
 
 def test_auto_picks_a_count_whose_faces_hold_their_labels():
-    """bunny-mc1908 at 200 mm: every face of the chosen mesh holds its corner labels, the shape
-    stays close, and a whole fabrication keeps at least 95 % of the vertex labels (measured:
-    336 faces, 98 %, every seam id)."""
+    """bunny-mc1908 at 200 mm: the faces of the chosen mesh hold KEPT_SHARE of their corner labels,
+    the shape stays close, and a whole fabrication keeps at least 95 % of the vertex labels
+    (measured with fab's optimizer: 518 faces, 95.9 %, 99.3 % of seam-id copies)."""
     original = shared("bunny-mc1908")
     prof = load_profile("a4-print", ["model.height=200mm", "model.faces=auto"])
     seen = []
