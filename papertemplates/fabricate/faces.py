@@ -1,16 +1,18 @@
 """``model.faces``: simplify the mesh before fabrication, to a count or to as many faces as can
 carry their labels, and say what would give every label room when a run drops some.
 
-``model.faces: auto`` is the most faces at which every face of the simplified mesh, laid
-flat at the model's size, holds its three corner labels (:func:`.fit.faces_fit`,
-``CORNERS``; faces touching a hole's rim are not counted: a hole small for the model's
-triangles makes them thin at any count). The count is searched by doubling from
-:data:`MIN_AUTO` until two counts in a row fail, then halving the interval above the
-largest that passed (on a log scale, to :data:`PRECISION`). At each count the
-decimations of :func:`papertemplates.simplify.simplify` are ranked by how much their
-faces hold (corners; corners and any one seam id; corners and a seam id on every side),
-nearest the original among equals. A count that leaves the shape more than
-:data:`AUTO_MEAN_ERROR` % off on average is refused.
+Holes small enough to be a scanner's gaps are closed first
+(:func:`papertemplates.simplify.close_holes`): a paper model is glued shut.
+
+``model.faces: auto`` is the most faces at which the faces of the simplified mesh, each laid
+flat at the model's size, place :data:`KEPT_SHARE` of their corner labels
+(:func:`.fit.labels_kept` at ``labels.min_size``; faces touching a hole left open are not
+counted: a hole small for the model's triangles makes them thin at any count). The count is
+searched by doubling from an estimate (:func:`estimate_faces`) until counts fail, then halving
+the interval above the largest that passed (on a log scale, to :data:`PRECISION`). At each count
+the decimations of :data:`SEARCH_ATTEMPTS` are tried nearest the original first, and the first
+whose labels pass is taken. A count that leaves the shape more than :data:`AUTO_MEAN_ERROR` %
+off on average is refused.
 
 Whether every label then fits depends on the unfolding (a face may print a seam id or
 two besides its corners, a tab may be too short for its id): ``fab`` counts what it
@@ -34,18 +36,18 @@ from ..simplify import (
     Reference,
     ShapeError,
     Simplification,
+    close_holes,
     shape_error,
     simplify,
     topology,
 )
 from .build import FabResult
 from .fit import (
-    ALL_SEAMS,
     CORNERS,
     FIT_LIMIT,
-    ONE_SEAM,
-    faces_fit,
+    corner_options,
     fitting_scale,
+    labels_kept,
     rim_faces,
 )
 from .scale import model_scale, scaled_mesh
@@ -53,13 +55,22 @@ from .scale import model_scale, scaled_mesh
 #: the fewest faces `auto` goes down to: fewer is no longer the model
 MIN_AUTO = 20
 #: `auto` stops when the largest count that fits and the smallest that does not are this close
-PRECISION = 0.02
+PRECISION = 0.04
 #: auto refuses a count whose mean distance from the original exceeds this % of the model's
 #: height (or size): the shape is no longer the model's (a 5492-face dinosaur 30 mm tall has room
 #: for its labels at 18 faces, 16 % off on average)
 AUTO_MEAN_ERROR = 2.0
-#: points per surface for the shape error reported
+#: the decimation settings tried at each count of the search (half of
+#: :data:`~papertemplates.simplify.ATTEMPTS`, one per aggressiveness: the search must stay well
+#: inside fab's minute on a 69 000-face mesh)
+SEARCH_ATTEMPTS = ATTEMPTS[::2]
+#: % of the model's height (or size) the issue asks the shape to stay within at its largest
+SHAPE_AIM = 1.0
+#: points per surface for the shape error reported, and candidate faces per point (the faces of
+#: its nearest dense samples; 4 instead of 8 halves the time on the 69k bunny, the same largest
+#: distance, the mean 0.3 % higher: fewer candidates can only over-report)
 ERROR_SAMPLES = 60_000
+ERROR_NEIGHBOURS = 4
 
 
 @dataclass(frozen=True)
@@ -93,6 +104,11 @@ class Simplified:
     extent : mm, the model dimension the percentages refer to (`extent_name`)
     extent_name : 'height' (along model.up) or 'size' (largest extent), as the profile sets the size
     choice : how auto chose (None for a count)
+    holes_closed : holes of the input closed before simplifying (:func:`~papertemplates.simplify.close_holes`);
+      the shape error is measured against the input with them closed
+    holes_open : holes left open (too wide to be a scanner's gap, or a rim that cannot be clipped)
+    finer : for auto, when the shape is more than :data:`SHAPE_AIM` % off at its largest: about how
+      many faces keep it within that (see :func:`_finer`)
     """
 
     simplification: Simplification
@@ -101,6 +117,9 @@ class Simplified:
     extent: float
     extent_name: str
     choice: FaceChoice | None = None
+    holes_closed: int = 0
+    holes_open: int = 0
+    finer: int | None = None
 
     @property
     def mesh(self) -> Mesh:
@@ -119,12 +138,15 @@ def _mm(mesh: Mesh, profile: Profile) -> Mesh:
     return scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source))
 
 
-#: share of faces that must hold their labels for a count to pass: a corner label must also sit
-#: nearer its own corner than the others, which a few odd-shaped faces of any decimation cannot give
-FIT_SHARE = 0.99
+#: share of the corner labels (and, at the seam levels, of the seam ids) that the faces, each laid
+#: flat on its own, must place for a count to pass. The issue asks for 95 % of the vertex labels
+#: kept in the whole model; the rest of the margin is for the seam ids a fabricated face prints
+#: beside its corners. (Asking every face to hold all three, or 99 % of them, lets a few small
+#: faces at a feature stop the search: the dinosaur stopped at 87 faces, 37 % of its height off.)
+KEPT_SHARE = 0.98
 
-#: label ranks of a simplification: how much every one of its faces holds (see .fit)
-_NONE, _CORNERS, _ONE_SEAM, _ALL_SEAMS = 0, 1, 2, 3
+#: label ranks of a simplification: whether its faces hold their corner labels (see .fit)
+_NONE, _CORNERS = 0, 1
 
 
 class _Candidates:
@@ -156,22 +178,28 @@ class _Candidates:
             self.progress(Progress(self.steps, self.total, elapsed / self.steps * (self.total - self.steps)))
 
     def rank(self, mesh: Mesh) -> int:
+        """_CORNERS when the faces of `mesh` place :data:`KEPT_SHARE` of their corner labels, else _NONE.
+
+        (Levels with seam ids were ranked too, to choose among decimations; with the search
+        taking the nearest decimation that passes, they no longer decide anything.)"""
         mm = _mm(mesh, self.profile)
         judged = np.nonzero(~rim_faces(mm))[0]
-        level = _NONE
-        for seams, good in ((CORNERS, _CORNERS), (ONE_SEAM, _ONE_SEAM), (ALL_SEAMS, _ALL_SEAMS)):
-            ok = faces_fit(mm, self.profile.labels, judged, seams=seams)
-            if len(ok) and ok.mean() < FIT_SHARE:
-                break
-            level = good
-        return level
+        # at the smallest size only: where the placer drops labels it tries that size again, so what
+        # fits at it is what a face keeps, and one size is a fifth of the options
+        cfg = replace(self.profile.labels, size=self.profile.labels.min_size)
+        if not len(judged) or not cfg.vertex:
+            return _CORNERS
+        corners, _ = labels_kept(mm, cfg, judged, seams=CORNERS, corners=corner_options(mm, cfg, judged))
+        return _CORNERS if corners.sum() >= KEPT_SHARE * 3 * len(judged) else _NONE
 
     def get(self, n: int) -> Simplification | None:
         if n not in self.simplified:
             self._step()
             source = self.mesh if n >= self.base.n_faces else self.base
             try:
-                s = simplify(source, n, self.reference, rank=self.rank, best_rank=_ALL_SEAMS)
+                # the nearest decimation that holds the corner labels: the search only asks that
+                s = simplify(source, n, self.reference, rank=self.rank, best_rank=_CORNERS,
+                             attempts=SEARCH_ATTEMPTS)
                 self.simplified[n] = replace(s, original_faces=self.mesh.n_faces)
             except MeshError:
                 self.simplified[n] = None            # this count cannot keep the topology: not a candidate
@@ -194,13 +222,17 @@ def _largest(test, lo: int, hi: int) -> int:
     return lo
 
 
-def _search(test, floor: int, top: int) -> int | None:
+def _search(test, floor: int, top: int, start: int | None = None) -> int | None:
     """The most faces in [floor, top] passing `test`, None when none does.
 
-    Counts double from `floor` until two in a row fail after one passed (a single
-    failure among passes is a decimation's bad luck, two mean the faces got too small),
-    then the interval above the largest passing count is halved (:func:`_largest`)."""
-    grid = [floor]
+    Counts double from `start` (default `floor`; an estimate saves the counts far below the
+    answer) until two in a row fail after one passed (a single failure among passes is a
+    decimation's bad luck, two mean the faces got too small; one, from twice an estimated
+    `start` up), then the interval above the largest passing count is halved (:func:`_largest`). When nothing from `start` up passes,
+    the counts from `floor` to `start` are tried the same way."""
+    estimated = start is not None
+    start = floor if start is None else min(max(start, floor), top)
+    grid = [start]
     while grid[-1] < top:
         grid.append(min(2 * grid[-1], top))
     last_ok, failed = None, 0
@@ -209,10 +241,12 @@ def _search(test, floor: int, top: int) -> int | None:
             last_ok, failed = i, 0
         else:
             failed += 1
-            if last_ok is not None and failed >= 2:
+            # past twice an estimate, one failure is enough: the next count (twice as many faces,
+            # the dearest to make) would fail all the more
+            if last_ok is not None and (failed >= 2 or (estimated and k >= 2 * start)):
                 break
     if last_ok is None:
-        return None
+        return _search(test, floor, start - 1) if start > floor else None
     if last_ok == len(grid) - 1:
         return grid[last_ok]
     return _largest(test, grid[last_ok], grid[last_ok + 1])
@@ -225,14 +259,36 @@ def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoic
     its labels at this model size (the message gives the size that would)."""
     n = mesh.n_faces
     floor = min(MIN_AUTO, n)
-    steps = max(1, math.ceil(math.log2(max(n / floor, 2)))) + 6
+    start = min(max(floor, round(estimate_faces(mesh, profile) / START_DIVISOR)), n)
+    steps = max(1, math.ceil(math.log2(max(n / start, 2)))) + 6
     cand = _Candidates(mesh, profile, progress, total=steps)
-    chosen = _search(cand.fits, floor, n)
+    chosen = _search(cand.fits, floor, n, start)
     if chosen is None:
         raise ConfigError(_too_small(mesh, profile, cand, floor))
     if progress is not None:
         progress(Progress(cand.steps, cand.steps, 0.0))
     return FaceChoice(chosen, cand.steps), cand
+
+
+#: the search starts at the count of equilateral faces that hold their labels
+#: (:func:`estimate_faces`) divided by this: decimated faces vary in size, so the answer
+#: lies below that count (at 200 mm: the 69k bunny 2780 -> about 500, the dinosaur 786 -> about 150)
+START_DIVISOR = 8
+
+
+def estimate_faces(mesh: Mesh, profile: Profile) -> float:
+    """How many equilateral faces covering the surface at the model's size would just hold their
+    three corner labels and a seam id (the label placer's own test, :func:`.fit.fitting_scale`)."""
+    from ..mesh import mesh_from_arrays
+
+    mm = _mm(mesh, profile)
+    probe = mesh_from_arrays(np.array([[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [2.0, 2.0 * math.sqrt(3.0), 0.0]]),
+                             np.array([[0, 1, 2]]), name="probe")
+    grow = fitting_scale(probe, profile.labels, limit=64.0)
+    if not math.isfinite(grow):
+        return float(MIN_AUTO)
+    edge = 4.0 * grow
+    return float(mm.area.sum()) / (math.sqrt(3.0) / 4.0 * edge * edge)
 
 
 def _too_small(mesh: Mesh, profile: Profile, cand: _Candidates, floor: int) -> str:
@@ -272,24 +328,31 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
         return None
     where = profile.model.faces_where
     choice = None
+    if want != "auto" and int(want) > mesh.n_faces:
+        raise ConfigError(f"{where}: {want} faces is more than the {mesh.n_faces} of {mesh.name}; "
+                          f"give at most {mesh.n_faces}, or auto")
+    # a paper model is glued shut: a scanner's holes are closed first, so their rims make no slivers
+    holes = close_holes(mesh)
+    closed = holes.mesh
     if want == "auto":
-        choice, cand = choose_faces(mesh, profile, progress)
+        choice, cand = choose_faces(closed, profile, progress)
         simp = cand.get(choice.faces)
     else:
         want = int(want)                    # the profile reader allows a count or 'auto' only
-        if want > mesh.n_faces:
-            raise ConfigError(f"{where}: {want} faces is more than the {mesh.n_faces} of {mesh.name}; "
-                              f"give at most {mesh.n_faces}, or auto")
         try:
-            simp = simplify(mesh, int(want))
+            simp = simplify(closed, min(want, closed.n_faces))
         except MeshError as exc:
             raise ConfigError(f"{where}: {exc}") from None
     if simp is None:                                   # auto's choice is always one that simplified
-        simp = Simplification(mesh, mesh.n_faces, mesh.n_faces, topology(mesh.faces), 0.0)
+        simp = Simplification(closed, closed.n_faces, closed.n_faces, topology(closed.faces), 0.0)
+    simp = replace(simp, original_faces=mesh.n_faces)
     factor = model_scale(simp.mesh, profile.model, profile.source)
-    err = shape_error(mesh, simp.mesh, ERROR_SAMPLES).scaled(factor) if simp.mesh is not mesh else ShapeError(0.0, 0.0, 0)
+    err = (shape_error(closed, simp.mesh, ERROR_SAMPLES, k=ERROR_NEIGHBOURS).scaled(factor) if simp.mesh is not closed
+           else ShapeError(0.0, 0.0, 0))
     extent, name = _extent(scaled_mesh(simp.mesh, factor), profile)
-    out = Simplified(simp, want, err, extent, name, choice)
+    out = Simplified(simp, want, err, extent, name, choice, holes.closed, holes.left_open)
+    if want == "auto" and out.percent(err.max) > SHAPE_AIM:
+        out = replace(out, finer=_finer(cand, simp.mesh.n_faces, factor, out))
     if want == "auto" and out.percent(err.mean) > AUTO_MEAN_ERROR:
         raise ConfigError(f"{where}: at this model size only {simp.mesh.n_faces} faces have room for their labels, "
                           f"and {simp.mesh.n_faces} faces leave the shape {out.percent(err.mean):.0f} % of its "
@@ -298,12 +361,43 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
     return out
 
 
+def _finer(cand: _Candidates, chosen: int, factor: float, out: Simplified) -> int | None:
+    """The fewest faces above `chosen` among the counts `cand` made whose largest distance from
+    the original (the quick measure, at the model's size) is within :data:`SHAPE_AIM` %; when
+    none is, the largest count made scaled by its error over the aim (quadric decimation's error
+    falls about as the inverse of the face count). None when no count above `chosen` was made."""
+    last = None
+    made = sorted((k, s) for k, s in cand.simplified.items() if s is not None and k > chosen)
+    for n, s in made:
+        e = cand.reference.error(s.mesh.vertices, s.mesh.faces, samples=ERROR_SAMPLES // 10).scaled(factor)
+        if out.percent(e.max) <= SHAPE_AIM:
+            return n
+        last = (n, out.percent(e.max))
+    return None if last is None else math.ceil(last[0] * last[1] / SHAPE_AIM)
+
+
+def shape_note(profile: Profile, simplified: Simplified | None) -> list[str]:
+    """For auto, when the shape is further off than :data:`SHAPE_AIM` %: which model size would let
+    the faces that keep it carry their labels (faces of the size chosen, at `finer` faces: the
+    model grows by the square root of the ratio)."""
+    if simplified is None or simplified.finer is None or simplified.choice is None:
+        return []
+    n = simplified.mesh.n_faces
+    grow = math.sqrt(simplified.finer / n)
+    off = simplified.percent(simplified.error.max)
+    return [(f"the shape is {off:.1f} % of its {simplified.extent_name} off at its largest; about "
+             f"{simplified.finer} faces keep it within {SHAPE_AIM:g} %, and they have room for their labels "
+             f"from about {_size_text(profile, grow)}")]
+
+
 def advice(result: FabResult, profile: Profile, simplified: Simplified | None) -> list[str]:
     """What would fit every label when `result` dropped some: the model size at which every face
     of the mesh fabricated has room for its corner labels and a seam id (:func:`.fit.fitting_scale`),
-    and, unless the run already used it, ``model.faces=auto``."""
+    and, unless the run already used it, ``model.faces=auto``; then :func:`shape_note`. (No face
+    count is offered: below some count a mesh cannot keep its topology, the dinosaur's under
+    about 64, which a count scaled from the size would not know.)"""
     if dropped_count(result) == 0:
-        return []
+        return shape_note(profile, simplified)
     out = []
     n = result.mesh.n_faces
     grow = fitting_scale(result.mesh, profile.labels)
@@ -315,4 +409,4 @@ def advice(result: FabResult, profile: Profile, simplified: Simplified | None) -
     if simplified is None or simplified.requested != "auto":
         out.append("model.faces=auto (--faces auto) would simplify to the most faces that each have room "
                    "for their corner labels at this size")
-    return out
+    return out + shape_note(profile, simplified)
