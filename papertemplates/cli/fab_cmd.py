@@ -363,7 +363,8 @@ def run(args: argparse.Namespace) -> int:
     if simplified is not None:
         s = simplified.simplified
         e = s.error
-        how = f"auto: the most faces with room for {100 * KEPT_SHARE:g} % of their corner labels" if s.requested == "auto" else f"{s.requested}"
+        how = (f"auto: the most faces with room for {100 * KEPT_SHARE:g} % of their corner labels"
+               if s.requested == "auto" else f"{s.requested}")
         print(f"  simplified       {s.simplification.original_faces} -> {mesh.n_faces} faces (model.faces {how}), "
               f"{s.simplification.topology.describe()}{_holes_text(s)}")
         print(f"  shape error      max {e.max:.2f} mm ({s.percent(e.max):.2f} % of the {s.extent_name}), "
