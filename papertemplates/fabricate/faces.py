@@ -400,7 +400,11 @@ def advice(result: FabResult, profile: Profile, simplified: Simplified | None) -
         return shape_note(profile, simplified)
     out = []
     n = result.mesh.n_faces
-    grow = fitting_scale(result.mesh, profile.labels)
+    labels = result.stats.labels
+    # the faces that lost a label decide the size far more often than the rest: bisect them first
+    lacking = np.array(sorted({f for f, _ in labels.dropped_vertex} | {f for _, f in labels.dropped_edge
+                                                                       if f >= 0}), dtype=np.int64)
+    grow = fitting_scale(result.mesh, profile.labels, first=lacking)
     if math.isfinite(grow) and grow > 1.0:
         out.append(f"{_size_text(profile, grow)} would give every one of these {n} faces room for its labels")
     elif not math.isfinite(grow):

@@ -158,22 +158,30 @@ def labels_kept(mesh: Mesh, cfg: LabelsProfile, faces: np.ndarray | None = None,
     return kept_c - lost_c.max(axis=1), kept_s - lost_s.max(axis=1)
 
 
+#: faces :func:`fitting_scale` tests at its largest factor before anything else
+PROBE = 64
 #: the largest factor :func:`fitting_scale` looks for
 FIT_LIMIT = 16.0
 
 
 def fitting_scale(mesh: Mesh, cfg: LabelsProfile, limit: float = FIT_LIMIT, steps: int = 7,
-                  group: int = 1500, seams: int = ONE_SEAM) -> float:
+                  group: int = 1500, seams: int = ONE_SEAM, first: np.ndarray | None = None) -> float:
     """The smallest factor (1 to `limit`) by which `mesh` (in mm) must grow for every face to hold
     its labels (see :func:`faces_fit`; 1.0: they already do; inf: not within `limit`).
 
     The factor is bisected per face on a log scale (to 2**(log2(limit) / 2**steps)), first for
-    the `group` faces with the smallest incircles (they decide it); then every face is tested
-    at the factor found, and any that still fail are bisected in turn."""
+    `first` (faces known to lack room, e.g. those a fabrication dropped labels on) or else the
+    `group` faces with the smallest incircles (they decide it); then every face is tested at the
+    factor found, and any that still fail are bisected in turn."""
     base = flat_faces(mesh)
     per = mesh.side_length.sum(axis=1)
     inr = np.where(per > 0, 2.0 * mesh.area / np.where(per > 0, per, 1.0), 0.0)
-    todo = np.argsort(inr, kind="stable")[:group]
+    todo = np.arange(mesh.n_faces) if first is None or not len(first) else np.unique(np.asarray(first, np.int64))
+    todo = todo[np.argsort(inr[todo], kind="stable")][:group]          # smallest incircles first
+    # the thinnest faces first, at the largest factor: a mesh whose needles hold no labels at any
+    # size looked for is answered in one small test
+    if not faces_fit(mesh, cfg, todo[:PROBE], base * limit, seams, first_failure=True).all():
+        return float("inf")
     factor = 1.0
     for _ in range(4):
         fails = todo[~faces_fit(mesh, cfg, todo, base * factor, seams)]
