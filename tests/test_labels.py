@@ -148,3 +148,30 @@ def test_boxes_apart_agrees_with_shapely():
             if Polygon(p[i]).intersects(Polygon(q[i])):
                 assert not got[i]
     assert got.any() and not got.all()
+
+
+def test_faces_too_thin_for_any_label_get_no_options_and_the_rest_are_unchanged():
+    """The incircle test that skips faces which cannot hold a label box loses no option: the
+    options of a mix of thin and roomy faces equal those of the roomy faces alone."""
+    import numpy as np
+
+    from papertemplates.config.profile import load_profile
+    from papertemplates.fabricate.labels import edge_options, vertex_options
+
+    cfg = load_profile("a4-print.yaml").labels
+    roomy = np.array([[[0.0, 0.0], [30.0, 0.0], [0.0, 30.0]], [[40.0, 0.0], [70.0, 5.0], [50.0, 28.0]]])
+    thin = np.array([[[0.0, 50.0], [30.0, 50.0], [15.0, 50.8]]])          # 0.8 mm tall: no 2 mm label
+    pts = np.concatenate([roomy[:1], thin, roomy[1:]])
+    ids = np.array([[0, 1, 2], [3, 4, 5], [6, 7, 8]])
+    mixed = vertex_options(pts, np.array([0, 1, 2]), ids, cfg)
+    alone = vertex_options(roomy, np.array([0, 2]), ids[[0, 2]], cfg)
+    assert not mixed.ok[3:6].any()
+    for a, b in ((mixed.ok[[0, 1, 2, 6, 7, 8]], alone.ok), (mixed.boxes[[0, 1, 2, 6, 7, 8]], alone.boxes),
+                 (mixed.prio[[0, 1, 2, 6, 7, 8]], alone.prio)):
+        assert np.array_equal(a, b)
+    e_mixed = edge_options(["12", "13", "14"], np.array([0, 1, 2]), pts, np.array([0, 0, 0]),
+                           np.array([12, 13, 14]), cfg)
+    e_alone = edge_options(["12", "14"], np.array([0, 2]), roomy, np.array([0, 0]), np.array([12, 14]), cfg)
+    assert not e_mixed.ok[1].any() and e_alone.ok.any()
+    assert np.array_equal(e_mixed.boxes[[0, 2]], e_alone.boxes) and np.array_equal(e_mixed.ok[[0, 2]], e_alone.ok)
+    assert list(e_mixed.face) == [0, 1, 2] and list(e_mixed.ref) == [12, 13, 14]

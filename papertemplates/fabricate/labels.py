@@ -290,6 +290,44 @@ def _triangle_planes(tri: np.ndarray):
     return n, np.einsum("kjd,kjd->kj", n, tri), area_ok
 
 
+def _room_for_boxes(points: np.ndarray, least: np.ndarray) -> np.ndarray:
+    """Whether each triangle (k, 3, 2) could hold a box whose shorter side, margin included, is
+    `least` (k,) mm: a box inside a triangle holds a circle as wide as its shorter side, so the
+    triangle's incircle (diameter 4 area / perimeter) must be at least that wide. A necessary
+    test only, exact in what it refuses: no box is lost by it."""
+    e = np.roll(points, -1, axis=1) - points
+    per = np.hypot(e[..., 0], e[..., 1]).sum(axis=1)
+    area2 = np.abs(_cross2(points[:, 1] - points[:, 0], points[:, 2] - points[:, 0]))
+    return 2.0 * area2 >= (least - 1e-9) * per
+
+
+def _spread(sub: Options, keep: np.ndarray, texts: list, role: str, face: np.ndarray, ref: np.ndarray,
+            corner: np.ndarray, prio: float) -> Options:
+    """The options `sub` of the labels `keep` (n,) bool placed back among all n labels (with
+    their `face`, `ref`, `corner` (n,) each, key = face), the others with no option at all."""
+    n = len(keep)
+    rows = np.nonzero(keep)[0]
+    c = sub.ok.shape[1] if len(sub) else 1
+
+    def full(a, fill, tail=()):
+        out = np.full((n, c, *tail), fill, dtype=np.float64)
+        if len(sub):
+            out[rows] = a
+        return out
+
+    prio_all = np.full(n, float(prio))
+    ok = np.zeros((n, c), bool)
+    slot = np.full((n, c), -1, np.int64)
+    if len(sub):
+        prio_all[rows] = sub.prio
+        ok[rows] = sub.ok
+        slot[rows] = sub.slot
+    face = np.asarray(face, np.int64)
+    return Options(list(texts), [role] * n, face, np.asarray(ref, np.int64), np.asarray(corner, np.int64),
+                   face.copy(), prio_all, full(sub.cx, 0.0), full(sub.cy, 0.0), full(sub.size, 0.0),
+                   full(sub.angle, 0.0), full(sub.boxes, 0.0, (4, 2)), ok, slot)
+
+
 def vertex_options(points: np.ndarray, faces: np.ndarray, vertex_ids: np.ndarray, cfg: LabelsProfile,
                    prio: int = 2) -> Options:
     """Options of the hex vertex labels in the corners of faces `faces` (k,), placed points (k, 3, 2),
@@ -302,6 +340,13 @@ def vertex_options(points: np.ndarray, faces: np.ndarray, vertex_ids: np.ndarray
     if k == 0:
         return _empty()
     sizes = _sizes(cfg)
+    texts = [vertex_text(v) for v in vertex_ids.ravel()]
+    w1 = np.array([_unit_width(t) for t in texts]).reshape(k, 3)
+    room = _room_for_boxes(points, sizes.min() * np.minimum(1.0, w1.min(axis=1)) + 2 * cfg.margin)
+    if not room.all():
+        sub = vertex_options(points[room], faces[room], vertex_ids[room], cfg, prio)
+        return _spread(sub, np.repeat(room, 3), texts, "vertex", np.repeat(faces, 3), vertex_ids.ravel(),
+                       np.tile(np.arange(3), k), prio)
     lams = np.array([0.0, 0.3, 0.6])
     m = cfg.margin
     n, na, area_ok = _triangle_planes(points)                          # (k, 3, 2), (k, 3)
@@ -315,9 +360,7 @@ def vertex_options(points: np.ndarray, faces: np.ndarray, vertex_ids: np.ndarray
     across = np.stack([-bis[..., 1], bis[..., 0]], axis=-1)
     ang = np.stack([_page_angle(u1), _page_angle(u2), _page_angle(bis), _page_angle(across)], axis=2)  # (k,3,O)
     ang = np.nan_to_num(ang)
-    texts = [vertex_text(v) for v in vertex_ids.ravel()]
     amb = np.array([reads_upside_down(t) for t in texts]).reshape(k, 3)
-    w1 = np.array([_unit_width(t) for t in texts]).reshape(k, 3)
     S = sizes[None, None, None, :]                                     # (1, 1, 1, S)
     off = box_offsets(w1[..., None, None] * S, S, ang[..., None], amb[..., None, None])   # (k,3,O,S,4,2)
     # reach of each box towards each side, and the pushed-in sides: (k, 3, O, S, 3 sides)
@@ -377,6 +420,13 @@ def edge_options(texts: list[str], faces: np.ndarray, tri: np.ndarray, side: np.
     if q == 0:
         return _empty()
     sizes = _sizes(cfg)
+    w1 = np.array([_unit_width(t) for t in texts])
+    room = _room_for_boxes(tri, sizes.min() * np.minimum(1.0, w1) + 2 * cfg.margin)
+    if not room.all():
+        keep = np.nonzero(room)[0]
+        sub = edge_options([texts[i] for i in keep], np.asarray(faces)[keep], tri[keep], side[keep],
+                           np.asarray(refs)[keep], cfg, prio)
+        return _spread(sub, room, texts, "edge", faces, refs, np.full(q, -1), prio)
     mus = np.array([0.5, 0.35, 0.65, 0.2, 0.8, 0.0, 1.0])
     m = cfg.margin
     n, na, area_ok = _triangle_planes(tri)
@@ -386,7 +436,6 @@ def edge_options(texts: list[str], faces: np.ndarray, tri: np.ndarray, side: np.
     ang = np.stack([_page_angle(d), _page_angle(tri[rows, k2] - tri[rows, k1]),
                     _page_angle(tri[rows, k0] - tri[rows, k2])], axis=1)            # (q, O)
     amb = np.array([reads_upside_down(t) for t in texts])
-    w1 = np.array([_unit_width(t) for t in texts])
     S = sizes[None, None, :]
     off = box_offsets(w1[:, None, None] * S, S, ang[..., None], amb[:, None, None])  # (q, O, S, 4, 2)
     reach = np.max(-np.einsum("qosjd,qmd->qosjm", off, n), axis=-2)     # (q, O, S, 3)
