@@ -135,3 +135,59 @@ def test_parents_form_a_fold_tree_per_template():
                 assert j not in seen
                 seen.add(j)
                 j = t.parent[j]
+
+
+def test_zero_iterations_rejected_with_a_message():
+    # a search needs one step for its first net; before, 0 crashed with a TypeError (one worker)
+    # or a dead worker (two)
+    from papertemplates.errors import UnfoldError
+    mesh, sheet = mesh_of("sphere56")
+    with pytest.raises(UnfoldError, match="at least 1, got 0"):
+        optimize(mesh, sheet, iterations=0, workers=1)
+    with pytest.raises(UnfoldError, match=r"at least 1, got \[3, 0\]"):
+        optimize(mesh, sheet, iterations=[3, 0], workers=2)
+
+
+def test_search_without_a_step_has_no_record():
+    from papertemplates.errors import UnfoldError
+    from papertemplates.optimize.pieces import Context
+    from papertemplates.optimize.search import run_search
+    mesh, sheet = mesh_of("sphere56")
+    search = run_search(Context(mesh, sheet), iterations=0)
+    with pytest.raises(UnfoldError, match="before its first construction"):
+        search.best_record()
+    search = run_search(Context(mesh, sheet), iterations=1)
+    score, pieces = search.best_record()
+    assert score.templates == len(pieces)
+    assert sorted(f for p in pieces for f in p[0]) == list(range(mesh.n_faces))
+
+
+def test_nested_transactions_roll_back_an_absorb():
+    # the journal: an inner commit folds into the outer transaction, whose rollback undoes both
+    from papertemplates.errors import UnfoldError
+    from papertemplates.optimize.merge import kruskal
+    from papertemplates.optimize.pieces import Context
+    from papertemplates.optimize.solution import Solution
+    mesh, sheet = mesh_of("bunny")
+    ctx = Context(mesh, sheet)
+    sol = Solution(ctx, kruskal(ctx))
+    before = (sol.copy_pieces(), list(sol.owner), sol.boundary, sol.templates)
+    absorbed = False
+    for pid in sorted(sol.pieces, key=lambda p: len(sol.pieces[p])):
+        sol.begin()
+        sol.begin()
+        if sol.absorb(pid):
+            sol.commit()
+            assert sol.in_transaction and sol.templates == before[3] - 1
+            assert pid not in sol.pieces and pid not in sol.owner
+            absorbed = True
+        else:
+            sol.rollback()
+        sol.rollback()
+        assert not sol.in_transaction
+        assert (sol.copy_pieces(), sol.owner, sol.boundary, sol.templates) == before
+        if absorbed:
+            break
+    assert absorbed, "no piece of the bunny net dissolved into its neighbours"
+    with pytest.raises(UnfoldError, match="without an open transaction"):
+        sol.commit()

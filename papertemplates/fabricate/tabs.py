@@ -221,8 +221,7 @@ def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_poi
     tabless: list[int] = []
     for s_idx in np.argsort(-seam_len, kind="stable"):
         seam = int(s_idx) + 1
-        sides = by_seam[starts[s_idx]:starts[s_idx + 1]]
-        sides = [int(q) for q in sides if length[q] > 0]
+        sides = [int(q) for q in by_seam[starts[s_idx]:starts[s_idx + 1]] if length[q] > 0]
         if not sides:
             tabless.append(seam)
             continue

@@ -61,8 +61,8 @@ def optimize(mesh: Mesh, sheet: Sheet, budget_s: float = 60.0, seed: int = 0, ob
     progress : callable(Progress), called when the best improves and about once a second
     stop : threading.Event (or anything with ``is_set()``) that ends the search early;
       Ctrl-C does the same and keeps the best
-    iterations : run exactly this many search steps (ignores the budget); with several
-      workers an int (each runs that many) or a list with one count per worker
+    iterations : run exactly this many search steps, at least 1 (ignores the budget); with
+      several workers an int (each runs that many) or a list with one count per worker
     pack : pack several templates per sheet (else one template per sheet, like the paper)
     gap : distance kept between templates on a sheet (default: 1/200 of the shorter side)
     workers : independent searches on that many processes (default: 2 where the machine
@@ -92,8 +92,12 @@ def optimize(mesh: Mesh, sheet: Sheet, budget_s: float = 60.0, seed: int = 0, ob
     if isinstance(iterations, (list, tuple)):
         if len(iterations) != workers:
             raise UnfoldError(f"{len(iterations)} iteration counts given for {workers} workers")
-        if workers == 1:
-            iterations = iterations[0]
+        counts = list(iterations)
+    else:
+        counts = [] if iterations is None else [iterations]
+    if any(c < 1 for c in counts):
+        # a search needs one step for its first net
+        raise UnfoldError(f"iteration counts must be at least 1, got {iterations}")
     # packing and the final checks grow with the number of templates and faces
     # (packing tries each template against the pages before it: about quadratic)
     per_template = 1.5e-4 if pack else 0.0
@@ -120,9 +124,11 @@ def optimize(mesh: Mesh, sheet: Sheet, budget_s: float = 60.0, seed: int = 0, ob
                      for o in others)
     budget_left = max(0.0, budget_s - (time.perf_counter() - t0))
     if workers == 1:
-        search = run_search(ctx, seed, search_objective, budget_left, iterations, report, stop, reserve=reserve,
+        # one worker: one count (a list of one was checked above) or none
+        single = counts[0] if counts else None
+        search = run_search(ctx, seed, search_objective, budget_left, single, report, stop, reserve=reserve,
                             patience=patience)
-        pieces, steps, interrupted = search.record[1], [search.iterations], search.interrupted
+        pieces, steps, interrupted = search.best_record()[1], [search.iterations], search.interrupted
     else:
         def report_many(it, phase, templates, boundary):
             if progress is not None:

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..geometry import convex_hull, find_fit_angle, grid_insert
 from ..unfold.embedding import grid_overlaps, seed_coords
-from .pieces import Context, Piece, tab_triangles
+from .pieces import Context, Piece, TabRoom, tab_triangles
 
 #: priority lead of edges too short for a tab over every other edge
 SHORT_FIRST = 100.0
@@ -71,15 +71,16 @@ def kruskal(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: flo
     thetas = np.array(ctx.thetas)
     cos_t, sin_t = np.cos(thetas), np.sin(thetas)
     ef, ek, eg, ej = edge_priorities(ctx, convex, concave, length, noise, rng)
+    faces: range | list[int]
     if region is None:
         faces = range(ctx.n)
     else:
-        faces = np.asarray(region, dtype=np.int64)
+        picked = np.asarray(region, dtype=np.int64)
         inside = np.zeros(ctx.n, dtype=bool)
-        inside[faces] = True
+        inside[picked] = True
         keep = inside[ef] & inside[eg]
         ef, ek, eg, ej = ef[keep], ek[keep], eg[keep], ej[keep]
-        faces = faces.tolist()
+        faces = picked.tolist()
     islands = {f: _Island(f, seed_coords(ctx.sl[f]), inv) for f in faces}
     of = {f: f for f in faces}                    # island id (its first face) of each face
     ef, ek, eg, ej = ef.tolist(), ek.tolist(), eg.tolist(), ej.tolist()
@@ -141,12 +142,10 @@ def kruskal(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: flo
         # re-root B's tree at fb, hanging from fa (parents must be folds: reverse the path root..fb)
         _reroot(A, base, A.slot_of[fb], A.slot_of[fa])
         A.pts = convex_hull(allp) if len(allp) > 8 else allp
-        islands[ib] = None
+        del islands[ib]
 
     pieces = []
     for isl in islands.values():
-        if isl is None:
-            continue
         pieces.append(Piece.from_points(ctx, isl.faces, np.array(isl.tri).reshape(-1, 3, 2), _build_order_parent(isl)))
     return pieces
 
@@ -158,6 +157,9 @@ def _slits_ok(ctx: Context, A: _Island, B: _Island, new_tri, of, ia, fa, ka, fb,
     new_tri : B's faces moved into A's frame, (six floats, bbox) in B's order
     motion : (cos, sin, tx, ty) of that move
     """
+    room = ctx.tabs
+    if room is None:
+        return True                                        # no tabs: a slit needs no room
     nb, nbs = ctx.nb, ctx.nbs
     tol = ctx.closes_flat
     for slot, face in enumerate(B.faces):
@@ -173,18 +175,18 @@ def _slits_ok(ctx: Context, A: _Island, B: _Island, new_tri, of, ia, fa, ka, fb,
             if (abs(cb[2 * m] - ca[2 * j1]) <= tol and abs(cb[2 * m + 1] - ca[2 * j1 + 1]) <= tol
                     and abs(cb[2 * m1] - ca[2 * jj]) <= tol and abs(cb[2 * m1 + 1] - ca[2 * jj + 1]) <= tol):
                 continue                                   # closes flat: a fold
-            if not (_tab_clear(ctx, A, B, cb, m, -1, slot, motion)
-                    or _tab_clear(ctx, A, B, ca, jj, A.slot_of[h], -1, motion)):
+            if not (_tab_clear(ctx, room, A, B, cb, m, -1, slot, motion)
+                    or _tab_clear(ctx, room, A, B, ca, jj, A.slot_of[h], -1, motion)):
                 return False
     return True
 
 
-def _tab_clear(ctx: Context, A: _Island, B: _Island, coords, k, skip_a, skip_b, motion) -> bool:
-    """Whether a smallest tab on side k of a face at `coords` (A's frame) clears A's faces but
-    slot `skip_a` and B's faces but slot `skip_b` (B tested in its own frame)."""
+def _tab_clear(ctx: Context, room: TabRoom, A: _Island, B: _Island, coords, k, skip_a, skip_b, motion) -> bool:
+    """Whether a smallest tab (sized by `room`) on side k of a face at `coords` (A's frame) clears
+    A's faces but slot `skip_a` and B's faces but slot `skip_b` (B tested in its own frame)."""
     c, s, tx, ty = motion
     inv, eps = ctx.inv, ctx.eps
-    for t0, t1 in tab_triangles(coords, k, ctx.tabs):
+    for t0, t1 in tab_triangles(coords, k, room):
         if grid_overlaps(t0, A.grid, A.bbox, A.tri, inv, eps, skip_a) or \
                 grid_overlaps(t1, A.grid, A.bbox, A.tri, inv, eps, skip_a):
             continue

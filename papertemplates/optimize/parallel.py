@@ -69,7 +69,8 @@ def _work(ctx, w, seed, objective, budget_s, iterations, stop, out, reserve_para
 
     search = run_search(ctx, worker_seed(seed, w), objective, budget_s, iterations, progress, stop,
                         reserve=reserve, worker=w, patience=patience)
-    out.put(("done", w, search.record[0], search.record[1], search.iterations, search.interrupted))
+    score, pieces = search.best_record()
+    out.put(("done", w, score, pieces, search.iterations, search.interrupted))
 
 
 def run_parallel(ctx, workers: int, seed: int, objective: str, budget_s: float, iterations, stop,
@@ -110,7 +111,7 @@ def run_parallel(ctx, workers: int, seed: int, objective: str, budget_s: float, 
                 if any(not p.is_alive() and p.exitcode not in (0, None) for p in procs) and out.empty():
                     dead = [w for w, p in enumerate(procs) if p.exitcode not in (0, None)]
                     raise UnfoldError(f"search worker {dead[0]} died (exit code {procs[dead[0]].exitcode}); "
-                                      "run again with --workers 1 to see why")
+                                      "run again with --workers 1 to see why") from None
                 continue
             if msg[0] == "progress":
                 _, w, it, phase, templates, boundary, cost = msg

@@ -261,6 +261,9 @@ class Piece:
         """Whether face g placed at `coords` (joined across its side j) leaves room for a tab on
         every other side it shares with this piece without folding there (a slit)."""
         ctx = self.ctx
+        room = ctx.tabs
+        if room is None:
+            return True                           # no tabs: a slit needs no room
         row, rows = ctx.nb[g], ctx.nbs[g]
         eps = ctx.closes_flat
         for m in range(3):
@@ -276,15 +279,15 @@ class Piece:
             if (abs(coords[2 * m] - c[2 * j1]) <= eps and abs(coords[2 * m + 1] - c[2 * j1 + 1]) <= eps
                     and abs(coords[2 * m1] - c[2 * jj]) <= eps and abs(coords[2 * m1 + 1] - c[2 * jj + 1]) <= eps):
                 continue                          # closes flat: a fold
-            if not (self._tab_fits(coords, m, -1, None) or self._tab_fits(c, jj, q, coords)):
+            if not (self._tab_fits(room, coords, m, -1, None) or self._tab_fits(room, c, jj, q, coords)):
                 return False
         return True
 
-    def _tab_fits(self, c, k: int, skip: int, extra) -> bool:
-        """Whether a smallest tab on side k of the face at `c` clears this piece (less slot
-        `skip`) and the triangle `extra`."""
+    def _tab_fits(self, room: TabRoom, c, k: int, skip: int, extra) -> bool:
+        """Whether a smallest tab (sized by `room`) on side k of the face at `c` clears this
+        piece (less slot `skip`) and the triangle `extra`."""
         ctx = self.ctx
-        for t0, t1 in tab_triangles(c, k, ctx.tabs):
+        for t0, t1 in tab_triangles(c, k, room):
             if extra is not None and (triangles_overlap(t0, extra, ctx.eps) or triangles_overlap(t1, extra, ctx.eps)):
                 continue
             if self.overlaps(t0, skip) or self.overlaps(t1, skip):

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from ..errors import UnfoldError
 from .merge import kruskal
 from .pieces import Context, Priority, grow_region
-from .solution import Solution
+from .solution import CopiedPiece, Solution
 
 #: 'pages' searches like 'balanced'; :func:`papertemplates.optimize.optimize` then packs
 #: the candidates and keeps the one with the fewest pages
@@ -103,10 +103,30 @@ def _absorb_small(sol: Solution, objective: str, limit: int | None = None, order
     return gone
 
 
-def _random_merge_weights(rng: random.Random):
-    """(convex, concave, length, noise) for :func:`~.merge.kruskal`."""
-    return (rng.uniform(0.2, 1.5), rng.uniform(0.5, 1.5), rng.choice((0.0, rng.uniform(0.0, 0.1), rng.uniform(0.0, 0.4))),
+#: (convex, concave, length, noise): the edge weights of :func:`~.merge.kruskal`, in its order
+MergeWeights = tuple[float, float, float, float]
+
+
+def _random_merge_weights(rng: random.Random) -> MergeWeights:
+    """Random (convex, concave, length, noise) for :func:`~.merge.kruskal`."""
+    return (rng.uniform(0.2, 1.5), rng.uniform(0.5, 1.5),
+            rng.choice((0.0, rng.uniform(0.0, 0.1), rng.uniform(0.0, 0.4))),
             rng.choice((0.0, rng.uniform(0.0, 0.1))))
+
+
+@dataclass(frozen=True)
+class _GrowStart:
+    """A whole net grown template by template with `prio` from face `start`."""
+
+    prio: Priority
+    start: int
+
+
+@dataclass(frozen=True)
+class _MergeStart:
+    """A whole net merged island by island (:func:`~.merge.kruskal`) with these weights."""
+
+    weights: MergeWeights
 
 
 class Search:
@@ -131,7 +151,7 @@ class Search:
         #: moves of the neighbourhood search: name -> [tries, improvements]
         self.moves = {"merge": [0, 0], "grow": [0, 0]}
         #: best seen: (Score, piece arrays), see :meth:`keep_best`
-        self.record = None
+        self.record: tuple[Score, list[CopiedPiece]] | None = None
         self.interrupted = False
         self.elapsed = 0.0
 
@@ -142,6 +162,18 @@ class Search:
         sc = score_of(self.best)
         if self.record is None or sc.key(self.objective) < self.record[0].key(self.objective):
             self.record = (sc, self.best.copy_pieces())
+
+    def best_record(self) -> tuple[Score, list[CopiedPiece]]:
+        """The recorded best net, (Score, :meth:`Solution.copy_pieces`); set by the first step."""
+        if self.record is None:
+            raise UnfoldError("the search ended before its first construction: run at least 1 iteration")
+        return self.record
+
+    def _current(self) -> Solution:
+        """The net the search works on; the first construction sets it, so every later step has one."""
+        if self.best is None:
+            raise UnfoldError("optimizer bug: a search step ran before the first construction")
+        return self.best
 
     @property
     def best_so_far(self) -> Score | None:
@@ -154,21 +186,22 @@ class Search:
         return self.record[0]
 
     # --- phase 1 ----------------------------------------------------------------
-    def _plan_starts(self):
-        """Whole-net constructions to try first: (kind, parameters)."""
+    def _plan_starts(self) -> list[_GrowStart | _MergeStart]:
+        """Whole-net constructions to try first, in order."""
         rng = self.rng
         if self.ctx.n > 20000:
             # one construction already takes seconds on big meshes: start from the best-known weights
-            return [("merge", (0.5, 1.0, 0.2, 0.0) if self.worker == 0 else (0.5, 1.0, 0.1, 0.02))]
+            return [_MergeStart((0.5, 1.0, 0.2, 0.0) if self.worker == 0 else (0.5, 1.0, 0.1, 0.02))]
         if self.worker > 0:
             # other workers explore other weights instead of repeating worker 0's constructions
-            return [("merge", _random_merge_weights(rng)) for _ in range(6)]
-        plan = [("grow", (Priority(1.0, 0.0, 0.0, 0.0, 0.0, "queue"), 0)),      # the paper's strategy 1
-                ("merge", (0.5, 1.0, 0.05, 0.0)),                               # EPM's weights
-                ("merge", (1.0, 1.0, 0.05, 0.05)),
-                ("merge", (0.5, 1.0, 0.2, 0.0))]
+            return [_MergeStart(_random_merge_weights(rng)) for _ in range(6)]
+        plan: list[_GrowStart | _MergeStart] = [
+            _GrowStart(Priority(1.0, 0.0, 0.0, 0.0, 0.0, "queue"), 0),        # the paper's strategy 1
+            _MergeStart((0.5, 1.0, 0.05, 0.0)),                                 # EPM's weights
+            _MergeStart((1.0, 1.0, 0.05, 0.05)),
+            _MergeStart((0.5, 1.0, 0.2, 0.0))]
         for _ in range(4):
-            plan.append(("merge", _random_merge_weights(rng)))
+            plan.append(_MergeStart(_random_merge_weights(rng)))
         return plan
 
     def _consider(self, sol: Solution) -> bool:
@@ -182,24 +215,26 @@ class Search:
         """One unit of work; returns whether the best improved."""
         self.iterations += 1
         if self._start_plan:
-            kind, params = self._start_plan.pop(0)
+            plan = self._start_plan.pop(0)
             sub = random.Random(self.rng.random())
-            if kind == "grow":
-                sol = _greedy(self.ctx, params[0], params[1], sub)
+            if isinstance(plan, _GrowStart):
+                sol = _greedy(self.ctx, plan.prio, plan.start, sub)
             else:
-                sol = Solution(self.ctx, kruskal(self.ctx, *params, rng=sub))
+                sol = Solution(self.ctx, kruskal(self.ctx, *plan.weights, rng=sub))
             # big templates hardly ever dissolve; trying costs time
             _absorb_small(sol, self.objective, limit=ABSORB_LIMIT)
             improved = self._consider(sol)
             if not self._start_plan:
                 self.phase = "search"
-                self.temperature = 0.02 * self.best.boundary / max(self.best.templates, 1)
+                best = self._current()
+                self.temperature = 0.02 * best.boundary / max(best.templates, 1)
             return improved
         if self.iterations % 50 == 0:
             # neighbours changed since the last sweep: small templates may dissolve now
-            before = score_of(self.best).key(self.objective)
-            _absorb_small(self.best, self.objective, limit=ABSORB_LIMIT)
-            self.best_score = score_of(self.best)
+            best = self._current()
+            before = score_of(best).key(self.objective)
+            _absorb_small(best, self.objective, limit=ABSORB_LIMIT)
+            self.best_score = score_of(best)
             return self.best_score.key(self.objective) < before
         return self._lns()
 
@@ -215,7 +250,7 @@ class Search:
 
     # --- phase 3 ----------------------------------------------------------------
     def _lns(self) -> bool:
-        sol, rng, ctx = self.best, self.rng, self.ctx
+        sol, rng, ctx = self._current(), self.rng, self.ctx
         pids = list(sol.pieces)
         # small pieces are where templates are won: pick by inverse size
         pid = pids[rng.randrange(len(pids))]
@@ -227,7 +262,7 @@ class Search:
         take = [pid] + near[:rng.choice((1, 1, 2, 2, 3))]
         old = score_of(sol)
         sol.begin()
-        region = []
+        region: list[int] = []
         free = bytearray(ctx.n)
         for q in take:
             piece = sol.remove(q)
@@ -285,7 +320,7 @@ def run_search(ctx: Context, seed: int = 0, objective: str = "balanced", budget_
     gain_cost = math.inf
     t0 = time.perf_counter()
     last = t0
-    interrupted = []
+    interrupted: list[bool] = []
     old_handler = None
     if threading.current_thread() is threading.main_thread():
         def on_sigint(signum, frame):
@@ -312,7 +347,7 @@ def run_search(ctx: Context, seed: int = 0, objective: str = "balanced", budget_
             now = time.perf_counter()
             if improved:
                 search.keep_best()
-                cost = search.record[0].cost
+                cost = search.best_record()[0].cost
                 if cost < gain_cost - 0.5 * ctx.mean_len:
                     last_gain, gain_cost = search.iterations, cost
             if progress is not None and (improved or now - last >= 1.0):

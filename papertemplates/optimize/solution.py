@@ -7,9 +7,35 @@ is scored from the pieces it touched alone.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
+from ..errors import UnfoldError
 from .pieces import Context, Piece
+
+#: one piece as :meth:`Solution.copy_pieces` keeps it: (faces, six floats per face y up,
+#: parent slot per face, rotation in radians)
+CopiedPiece = tuple[list[int], list[tuple], list[int], float]
+
+
+@dataclass
+class _Journal:
+    """What one open transaction changed, enough to undo it (mutable: it fills as moves run).
+
+    snap : piece id -> :meth:`Piece.snapshot` taken before the piece first grew
+    removed : piece id -> the removed piece
+    added : ids of pieces attached in the transaction
+    owner : (face, previous owner id) in the order the owners changed
+    fold, short : :attr:`Solution.fold_total` and :attr:`Solution.short_fold_total` at the start
+    """
+
+    fold: float
+    short: int
+    snap: dict[int, tuple] = field(default_factory=dict)
+    removed: dict[int, Piece] = field(default_factory=dict)
+    added: list[int] = field(default_factory=list)
+    owner: list[tuple[int, int]] = field(default_factory=list)
 
 
 class Solution:
@@ -27,8 +53,8 @@ class Solution:
         self.next_id = 0
         self.fold_total = 0.0
         self.short_fold_total = 0
-        self._journal = None
-        self._outer: list[dict] = []
+        self._journal: _Journal | None = None
+        self._outer: list[_Journal] = []
         for p in pieces:
             self._attach(p)
 
@@ -68,22 +94,21 @@ class Solution:
         self.fold_total += piece.fold_length
         self.short_fold_total += piece.short_folds
         if self._journal is not None:
-            self._journal["added"].append(pid)
+            self._journal.added.append(pid)
         return pid
 
     def begin(self) -> None:
         """Open a transaction (they nest: an inner commit folds into the outer one)."""
         if self._journal is not None:
             self._outer.append(self._journal)
-        self._journal = {"snap": {}, "removed": {}, "added": [], "owner": [], "fold": self.fold_total,
-                         "short": self.short_fold_total}
+        self._journal = _Journal(self.fold_total, self.short_fold_total)
 
     def remove(self, pid: int) -> Piece:
         piece = self.pieces.pop(pid)
         self.fold_total -= piece.fold_length
         self.short_fold_total -= piece.short_folds
         if self._journal is not None:
-            self._journal["removed"][pid] = piece
+            self._journal.removed[pid] = piece
         return piece
 
     def add(self, piece: Piece) -> int:
@@ -93,48 +118,54 @@ class Solution:
         """Add face g to piece `pid` as :meth:`Piece.try_join` returned `joined`."""
         piece = self.pieces[pid]
         j = self._journal
-        if j is not None and pid not in j["snap"] and pid not in j["added"]:
-            j["snap"][pid] = piece.snapshot()
+        if j is not None and pid not in j.snap and pid not in j.added:
+            j.snap[pid] = piece.snapshot()
         before, short_before = piece.fold_length, piece.short_folds
         coords, px, py, slot = joined
         piece.add(g, coords, px, py, slot)
         self.fold_total += piece.fold_length - before
         self.short_fold_total += piece.short_folds - short_before
         if j is not None:
-            j["owner"].append((g, self.owner[g]))
+            j.owner.append((g, self.owner[g]))
         self.owner[g] = pid
 
-    def commit(self) -> None:
+    def _close(self, what: str) -> _Journal:
+        """End the innermost transaction; returns its journal (the outer one, if any, reopens)."""
         j = self._journal
+        if j is None:
+            raise UnfoldError(f"optimizer bug: {what} without an open transaction (call begin() first)")
         self._journal = self._outer.pop() if self._outer else None
-        if self._journal is None:
-            return
+        return j
+
+    def commit(self) -> None:
+        j = self._close("commit")
         up = self._journal
-        for pid, snap in j["snap"].items():
-            if pid not in up["snap"] and pid not in up["added"]:
-                up["snap"][pid] = snap
-        up["added"].extend(j["added"])
-        for pid, piece in j["removed"].items():
-            if pid not in up["added"] and pid not in up["removed"]:
-                up["removed"][pid] = piece
-        up["owner"].extend(j["owner"])
+        if up is None:
+            return
+        for pid, snap in j.snap.items():
+            if pid not in up.snap and pid not in up.added:
+                up.snap[pid] = snap
+        up.added.extend(j.added)
+        for pid, piece in j.removed.items():
+            if pid not in up.added and pid not in up.removed:
+                up.removed[pid] = piece
+        up.owner.extend(j.owner)
 
     def rollback(self) -> None:
-        j = self._journal
-        self._journal = self._outer.pop() if self._outer else None
-        for pid in j["added"]:
+        j = self._close("rollback")
+        for pid in j.added:
             self.pieces.pop(pid, None)
-        for pid, piece in j["removed"].items():
+        for pid, piece in j.removed.items():
             self.pieces[pid] = piece
-        for pid, snap in j["snap"].items():
+        for pid, snap in j.snap.items():
             self.pieces[pid].restore(snap)
-        for g, old in reversed(j["owner"]):
+        for g, old in reversed(j.owner):
             self.owner[g] = old
-        for pid, piece in j["removed"].items():
+        for pid, piece in j.removed.items():
             for f in piece.order:
                 self.owner[f] = pid
-        self.fold_total = j["fold"]
-        self.short_fold_total = j["short"]
+        self.fold_total = j.fold
+        self.short_fold_total = j.short
 
     @property
     def in_transaction(self) -> bool:
@@ -146,15 +177,17 @@ class Solution:
 
         Call inside a transaction. Returns whether the piece was dissolved.
         """
+        j = self._journal
+        if j is None:
+            raise UnfoldError("optimizer bug: absorb() outside a transaction could not be undone")
         ctx = self.ctx
         nb, nbs = ctx.nb, ctx.nbs
         piece = self.remove(pid)
         pending = list(piece.order)
         for f in pending:
             self.owner[f] = -1
-        j = self._journal
         for f in pending:
-            j["owner"].append((f, pid))
+            j.owner.append((f, pid))
         while pending:
             rest = []
             for f in pending:
@@ -183,19 +216,16 @@ class Solution:
         """For building a net: list of (faces, points y-up, parent, rotation) per piece, in id order."""
         return [self.pieces[pid].arrays() for pid in sorted(self.pieces)]
 
-    def copy_pieces(self):
+    def copy_pieces(self) -> list[CopiedPiece]:
         """A cheap frozen copy of the pieces (lists of immutable items); see :func:`arrays_of`."""
-        out = []
+        out: list[CopiedPiece] = []
         for pid in sorted(self.pieces):
             p = self.pieces[pid]
             out.append((list(p.order), list(p.tri), list(p.parent), p.tracker.best_orientation()))
         return out
 
 
-def arrays_of(copied):
+def arrays_of(copied: list[CopiedPiece]):
     """(faces, points y-up, parent, rotation) per piece from :meth:`Solution.copy_pieces`."""
     return [(np.array(o, dtype=np.int64), np.array(t, dtype=np.float64).reshape(-1, 3, 2),
              np.array(par, dtype=np.int64), rot) for o, t, par, rot in copied]
-
-    def owner_array(self) -> np.ndarray:
-        return np.asarray(self.owner, dtype=np.int64)

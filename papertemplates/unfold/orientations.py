@@ -41,7 +41,7 @@ def sample_orientations(mode: str, n: int) -> list[float]:
     if mode == "paper":
         base = np.linspace(0.0, math.pi / 4, n) if n > 1 else np.zeros(1)
     else:
-        base = np.arange(n) * (math.pi / 2 / n)
+        base = np.arange(n, dtype=np.float64) * (math.pi / 2 / n)
     # the w/h swap at theta is the orientation theta + pi/2
     return [float(t) for t in np.concatenate([base, base + math.pi / 2])]
 
