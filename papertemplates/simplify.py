@@ -164,8 +164,8 @@ def topology(faces: np.ndarray, n_vertices: int | None = None) -> Topology:
         c0 = np.where(faces[f0, s0 % 3] == v, s0, f0 * 3 + (s0 + 1) % 3)
         c1 = np.where(faces[f1, s1 % 3] == v, s1, f1 * 3 + (s1 + 1) % 3)
         links.append((c0, c1))
-    li = np.concatenate([l[0] for l in links])
-    lj = np.concatenate([l[1] for l in links])
+    li = np.concatenate([link[0] for link in links])
+    lj = np.concatenate([link[1] for link in links])
     cg = coo_matrix((np.ones(len(li)), (li, lj)), shape=(3 * nf, 3 * nf))
     _, ccomp = connected_components(cg, directed=False)
     fans = np.unique(corner_v * (3 * nf) + ccomp)
@@ -633,7 +633,8 @@ class Reference:
         """Distance between this surface and triangles `faces` (g, 3) over `vertices` (w, 3), both ways."""
         rng = np.random.default_rng(seed)
         count = len(self.points) if samples is None else samples
-        here = self.points if samples is None else self.points[rng.choice(len(self.points), min(samples, len(self.points)), replace=False)]
+        n = len(self.points)
+        here = self.points if samples is None else self.points[rng.choice(n, min(samples, n), replace=False)]
         there, _ = _sample(vertices, faces, count, rng)
         dense, dense_face = _sample(vertices, faces, max(count, 20 * len(faces)), rng)
         from scipy.spatial import cKDTree

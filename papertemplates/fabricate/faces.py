@@ -228,8 +228,8 @@ def _search(test, floor: int, top: int, start: int | None = None) -> int | None:
     Counts double from `start` (default `floor`; an estimate saves the counts far below the
     answer) until two in a row fail after one passed (a single failure among passes is a
     decimation's bad luck, two mean the faces got too small; one, from twice an estimated
-    `start` up), then the interval above the largest passing count is halved (:func:`_largest`). When nothing from `start` up passes,
-    the counts from `floor` to `start` are tried the same way."""
+    `start` up), then the interval above the largest passing count is halved (:func:`_largest`).
+    When nothing from `start` up passes, the counts from `floor` to `start` are tried the same way."""
     estimated = start is not None
     start = floor if start is None else min(max(start, floor), top)
     grid = [start]

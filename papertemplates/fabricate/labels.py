@@ -25,7 +25,7 @@ underline the writers draw under it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -148,7 +148,7 @@ def boxes_inside(boxes: np.ndarray, poly: np.ndarray, margin: float) -> np.ndarr
     n, na, valid = _inward_planes(poly)
     dist = np.einsum("...ckj,...mj->...ckm", boxes, n) - na[..., None, None, :]
     dist = np.where(valid[..., None, None, :], dist, np.inf)
-    return (dist >= margin - _EPS).all(axis=(-1, -2))
+    return np.asarray((dist >= margin - _EPS).all(axis=(-1, -2)), dtype=bool)
 
 
 def _rects(boxes: np.ndarray) -> np.ndarray:
@@ -208,10 +208,11 @@ class Options:
     boxes: np.ndarray
     ok: np.ndarray
     #: (n, c) int: which position along its side an option of a seam id takes (0: the middle), -1 else
-    slot: np.ndarray | None = None
+    #: (left out: -1 everywhere)
+    slot: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), np.int64))
 
     def __post_init__(self):
-        if self.slot is None:
+        if self.slot.shape != self.ok.shape:
             self.slot = np.full(self.ok.shape, -1, np.int64)
 
     def __len__(self) -> int:
@@ -219,7 +220,7 @@ class Options:
 
     def fits(self) -> np.ndarray:
         """(n,) whether a label has any option at all."""
-        return self.ok.any(axis=1)
+        return np.asarray(self.ok.any(axis=1), dtype=bool)
 
     def take(self, rows) -> "Options":
         rows = np.asarray(rows, dtype=np.int64)
@@ -392,10 +393,14 @@ def vertex_options(points: np.ndarray, faces: np.ndarray, vertex_ids: np.ndarray
     nopt = score.shape[2] * score.shape[3] * score.shape[4]
     score = score.transpose(0, 1, 4, 3, 2).reshape(3 * k, nopt)
     order, ok = _best_first(score, _KEEP)
-    flat = lambda a, extra=(): a.transpose(0, 1, 4, 3, 2, *range(5, a.ndim)).reshape(3 * k, nopt, *extra)
+    def flat(a, extra=()):
+        return a.transpose(0, 1, 4, 3, 2, *range(5, a.ndim)).reshape(3 * k, nopt, *extra)
+
     Cf = np.take_along_axis(flat(C, (2,)), order[..., None], axis=1)
     Bf = np.take_along_axis(flat(boxes, (4, 2)), order[..., None, None], axis=1)
-    full = lambda a: np.broadcast_to(a, C.shape[:-1])
+    def full(a):
+        return np.broadcast_to(a, C.shape[:-1])
+
     Sf = np.take_along_axis(flat(full(S[..., None])), order, axis=1)
     Af = np.take_along_axis(flat(full(ang[..., None, None])), order, axis=1)
     # a last check of the exact construction, on the options kept
@@ -440,8 +445,12 @@ def edge_options(texts: list[str], faces: np.ndarray, tri: np.ndarray, side: np.
     off = box_offsets(w1[:, None, None] * S, S, ang[..., None], amb[:, None, None])  # (q, O, S, 4, 2)
     reach = np.max(-np.einsum("qosjd,qmd->qosjm", off, n), axis=-2)     # (q, O, S, 3)
     r = na[:, None, None, :] + m + reach
-    nk = lambda kk: n[rows, kk][:, None, None, :]
-    rk = lambda kk: r[rows, :, :, kk]
+    def nk(kk):
+        return n[rows, kk][:, None, None, :]
+
+    def rk(kk):
+        return r[rows, :, :, kk]
+
     A = _meet(nk(k2), rk(k2), nk(k0), rk(k0))                        # (q, O, S, 2): start of the side
     B = _meet(nk(k0), rk(k0), nk(k1), rk(k1))                        # end of the side
     # the segment A..B exists where it runs the same way as the side (else the region is empty)
@@ -502,7 +511,8 @@ def tab_options(texts: list[str], polys: np.ndarray, refs: np.ndarray, keys: np.
         hi = np.where(nu < -1e-12, rhs / nu, big)
     lo = np.where(valid[:, None, None, :], lo, -big).max(-1)
     hi = np.where(valid[:, None, None, :], hi, big).min(-1)
-    exists = (hi >= lo - _EPS) & np.isfinite(lo) & np.isfinite(hi) & (y_hi >= y_lo - _EPS)[..., None] & (ln > 0)[:, None, None]
+    exists = ((hi >= lo - _EPS) & np.isfinite(lo) & np.isfinite(hi) & (y_hi >= y_lo - _EPS)[..., None]
+              & (ln > 0)[:, None, None])
     X = np.where(exists, 0.5 * (lo + hi), 0.0)
     C = a[:, None, None, :] + X[..., None] * u[:, None, None, :] + Y[..., None] * nrm[:, None, None, :]
     boxes = C[..., None, :] + off[:, :, None]                         # (t, S, F, 4, 2)
@@ -522,8 +532,8 @@ def tab_options(texts: list[str], polys: np.ndarray, refs: np.ndarray, keys: np.
 def template_options(text: str, faces: np.ndarray, tri: np.ndarray, cfg: LabelsProfile, ref: int,
                      prio: int = -10, candidates: int = 1) -> Options:
     """Options of a template number: upright at the incentre (else turned along a side) of the
-    roomiest of its faces (m,) with placed points tri (m, 3, 2) that holds it; with `candidates` > 1, one row for each of
-    that many roomiest faces that hold it, roomiest first (each row keyed by its face)."""
+    roomiest of its faces (m,) with placed points tri (m, 3, 2) that holds it; with `candidates` > 1, one row for
+    each of that many roomiest faces that hold it, roomiest first (each row keyed by its face)."""
     rows = []
     p0, p1, p2 = tri[:, 0], tri[:, 1], tri[:, 2]
     la = np.linalg.norm(p1 - p2, axis=1)
@@ -707,6 +717,15 @@ def _retry(opts: Options, pick: np.ndarray, gap: float, small: float | None) -> 
 SEARCH_NODES = 4000
 
 
+@dataclass
+class _SearchState:
+    """What :func:`_face_search`'s depth-first walk has found so far."""
+
+    best: float
+    pick: list[int] | None
+    left: int
+
+
 def _face_search(rects: np.ndarray, ok: np.ndarray, weight: np.ndarray, best: float, gap: float,
                  budget: int = SEARCH_NODES) -> np.ndarray | None:
     """The best way to fill one face: picks (n,) (-1: dropped) keeping more weight than `best`,
@@ -731,22 +750,22 @@ def _face_search(rects: np.ndarray, ok: np.ndarray, weight: np.ndarray, best: fl
     mask_of = [sum(1 << q for q in nodes) for nodes in nodes_of]
     w = [float(weight[i]) for i in order]
     m = len(order)
-    state = {"best": float(best), "pick": None, "left": budget}
+    state = _SearchState(float(best), None, budget)
     chosen = [-1] * m
 
     def visit(d: int, allowed: int, got: float) -> None:
-        if state["left"] <= 0:
+        if state.left <= 0:
             return
         bound = got
         for e in range(d, m):
             if allowed & mask_of[e]:
                 bound += w[e]
-        if bound <= state["best"] + 1e-9:
+        if bound <= state.best + 1e-9:
             return
         if d == m:
-            state["best"], state["pick"] = got, list(chosen)
+            state.best, state.pick = got, list(chosen)
             return
-        state["left"] -= 1
+        state.left -= 1
         for node in nodes_of[d]:
             if allowed >> node & 1:
                 chosen[d] = node
@@ -755,10 +774,10 @@ def _face_search(rects: np.ndarray, ok: np.ndarray, weight: np.ndarray, best: fl
         visit(d + 1, allowed, got)
 
     visit(0, (1 << len(rows)) - 1, 0.0)
-    if state["pick"] is None:
+    if state.pick is None:
         return None
     out = np.full(n, -1, np.int64)
-    for d, node in enumerate(state["pick"]):
+    for d, node in enumerate(state.pick):
         if node >= 0:
             out[order[d]] = cols[node]
     return out
