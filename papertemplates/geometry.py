@@ -1,4 +1,8 @@
-"""Plane geometry shared by every stage: rectangle fits, triangle overlaps, rotations.
+"""Plane geometry shared by every stage, the one kernel: rectangle fits, rotations, the
+separating-axis test (batched :func:`convex_apart`; :func:`polygons_apart`,
+:func:`triangles_overlap` and :func:`rects_apart` the same test for one pair, two triangles and
+label rectangles), the convex hull, and the spatial hash (:func:`grid_insert` / :func:`grid_near`,
+batched :func:`box_pairs`).
 
 Orientation convention: a rectangle at angle ``theta`` has its w side along
 ``u = (cos t, sin t)`` and its h side along ``v = (-sin t, cos t)``. Because a
@@ -13,6 +17,7 @@ import math
 import numpy as np
 
 from .errors import SheetError
+from .tolerance import TOL
 
 HALF_TURN = math.pi
 
@@ -221,6 +226,46 @@ def convex_apart(p: np.ndarray, q: np.ndarray, eps: float) -> np.ndarray:
     qa = q[:, None, :, 0] * nx + q[:, None, :, 1] * ny                     # (m, k + l, l)
     gap = np.minimum(pa.max(-1), qa.max(-1)) - np.maximum(pa.min(-1), qa.min(-1))
     return (valid & (gap <= eps)).any(axis=1)
+
+
+# Rectangles (label boxes) in closed form: the separating-axis test of two rectangles needs only
+# their four side directions, which the label placer tests by the million.
+
+#: floating-point slack of :func:`rects_apart` (mm)
+RECT_EPS = TOL.coincident
+
+
+def rects_of(boxes: np.ndarray) -> np.ndarray:
+    """Rectangles (..., 4, 2) as (..., 6): centre x, y, unit direction of the first side x, y, and
+    half lengths along that side and across it."""
+    c = boxes.mean(axis=-2)
+    s1 = boxes[..., 1, :] - boxes[..., 0, :]
+    h1 = np.linalg.norm(s1, axis=-1)
+    h2 = np.linalg.norm(boxes[..., 2, :] - boxes[..., 1, :], axis=-1)
+    u = s1 / np.where(h1 > 0, h1, 1.0)[..., None]
+    return np.concatenate([c, u, 0.5 * h1[..., None], 0.5 * h2[..., None]], axis=-1)
+
+
+def rects_apart(p: np.ndarray, q: np.ndarray, gap: float) -> np.ndarray:
+    """Whether rectangles p and q (..., 6) (see :func:`rects_of`, broadcasting) are `gap` apart along
+    one of their sides' directions (separating axes)."""
+    dx, dy = q[..., 0] - p[..., 0], q[..., 1] - p[..., 1]
+    pux, puy, qux, quy = p[..., 2], p[..., 3], q[..., 2], q[..., 3]
+    cos = np.abs(pux * qux + puy * quy)
+    sin = np.abs(pux * quy - puy * qux)
+    p1, p2, q1, q2 = p[..., 4], p[..., 5], q[..., 4], q[..., 5]
+    g = gap - RECT_EPS
+    return ((np.abs(dx * pux + dy * puy) - p1 - q1 * cos - q2 * sin >= g)
+            | (np.abs(dy * pux - dx * puy) - p2 - q1 * sin - q2 * cos >= g)
+            | (np.abs(dx * qux + dy * quy) - q1 - p1 * cos - p2 * sin >= g)
+            | (np.abs(dy * qux - dx * quy) - q2 - p1 * sin - p2 * cos >= g))
+
+
+def boxes_apart(p: np.ndarray, q: np.ndarray, gap: float) -> np.ndarray:
+    """Whether rectangles p and q (..., 4, 2) (broadcasting) are at least `gap` apart along one of
+    their sides' normals (separating axes), i.e. do not overlap and keep that clearance."""
+    return rects_apart(rects_of(p), rects_of(q), gap)
+
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:

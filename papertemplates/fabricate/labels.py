@@ -31,6 +31,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..config.profile import LabelsProfile
+from ..geometry import boxes_apart, rects_apart, rects_of
 from ..tolerance import TOL
 from .model import Label
 
@@ -149,38 +150,6 @@ def boxes_inside(boxes: np.ndarray, poly: np.ndarray, margin: float) -> np.ndarr
     dist = np.einsum("...ckj,...mj->...ckm", boxes, n) - na[..., None, None, :]
     dist = np.where(valid[..., None, None, :], dist, np.inf)
     return np.asarray((dist >= margin - _EPS).all(axis=(-1, -2)), dtype=bool)
-
-
-def _rects(boxes: np.ndarray) -> np.ndarray:
-    """Rectangles (..., 4, 2) as (..., 6): centre x, y, unit direction of the first side x, y, and
-    half lengths along that side and across it."""
-    c = boxes.mean(axis=-2)
-    s1 = boxes[..., 1, :] - boxes[..., 0, :]
-    h1 = np.linalg.norm(s1, axis=-1)
-    h2 = np.linalg.norm(boxes[..., 2, :] - boxes[..., 1, :], axis=-1)
-    u = s1 / np.where(h1 > 0, h1, 1.0)[..., None]
-    return np.concatenate([c, u, 0.5 * h1[..., None], 0.5 * h2[..., None]], axis=-1)
-
-
-def _rects_apart(p: np.ndarray, q: np.ndarray, gap: float) -> np.ndarray:
-    """Whether rectangles p and q (..., 6) (see :func:`_rects`, broadcasting) are `gap` apart along
-    one of their sides' directions (separating axes)."""
-    dx, dy = q[..., 0] - p[..., 0], q[..., 1] - p[..., 1]
-    pux, puy, qux, quy = p[..., 2], p[..., 3], q[..., 2], q[..., 3]
-    cos = np.abs(pux * qux + puy * quy)
-    sin = np.abs(pux * quy - puy * qux)
-    p1, p2, q1, q2 = p[..., 4], p[..., 5], q[..., 4], q[..., 5]
-    g = gap - _EPS
-    return ((np.abs(dx * pux + dy * puy) - p1 - q1 * cos - q2 * sin >= g)
-            | (np.abs(dy * pux - dx * puy) - p2 - q1 * sin - q2 * cos >= g)
-            | (np.abs(dx * qux + dy * quy) - q1 - p1 * cos - p2 * sin >= g)
-            | (np.abs(dy * qux - dx * quy) - q2 - p1 * sin - p2 * cos >= g))
-
-
-def boxes_apart(p: np.ndarray, q: np.ndarray, gap: float) -> np.ndarray:
-    """Whether rectangles p and q (..., 4, 2) (broadcasting) are at least `gap` apart along one of
-    their sides' normals (separating axes), i.e. do not overlap and keep that clearance."""
-    return _rects_apart(_rects(p), _rects(q), gap)
 
 
 @dataclass
@@ -647,7 +616,7 @@ def _greedy(key: np.ndarray, prio: np.ndarray, ok: np.ndarray, boxes: np.ndarray
     # a rank without a label in some face holds a box far outside every sheet there
     far = np.array([-1e9, -1e9, 1.0, 0.0, 0.5, 0.5])
     placed = np.broadcast_to(far, (len(start), n_rank, 6)).copy()
-    rects = _rects(boxes)                                                         # (n, c, 6)
+    rects = rects_of(boxes)                                                         # (n, c, 6)
     c = ok.shape[1]
     for rr in range(n_rank):
         rows = np.nonzero((rank == rr) & ok.any(axis=1))[0]
@@ -659,7 +628,7 @@ def _greedy(key: np.ndarray, prio: np.ndarray, ok: np.ndarray, boxes: np.ndarray
             rw, gw = rows[todo], g[todo]
             free = ok[rw, j0:j0 + _BLOCK]
             if rr:
-                apart = _rects_apart(rects[rw, j0:j0 + _BLOCK][:, :, None], placed[gw, :rr][:, None, :], gap)
+                apart = rects_apart(rects[rw, j0:j0 + _BLOCK][:, :, None], placed[gw, :rr][:, None, :], gap)
                 free = free & apart.all(-1)
             has = free.any(axis=1)
             pick[rw[has]] = j0 + np.argmax(free[has], axis=1)
@@ -731,7 +700,7 @@ def _face_search(rects: np.ndarray, ok: np.ndarray, weight: np.ndarray, best: fl
     """The best way to fill one face: picks (n,) (-1: dropped) keeping more weight than `best`,
     or None when there is none within `budget` nodes.
 
-    rects : (n, c, 6) the labels' option boxes (see :func:`_rects`); ok : (n, c) which exist;
+    rects : (n, c, 6) the labels' option boxes (see :func:`papertemplates.geometry.rects_of`); ok : (n, c) which exist;
     weight : (n,) what each label is worth. Depth-first over the labels, heaviest (then
     fewest options) first, each trying its options best first and then going without; a
     branch stops where even every label left would not beat the best so far. Options that
@@ -740,7 +709,7 @@ def _face_search(rects: np.ndarray, ok: np.ndarray, weight: np.ndarray, best: fl
     if not len(rows):
         return None
     r = rects[rows, cols]                                                       # (N, 6)
-    apart = _rects_apart(r[:, None], r[None, :], gap)                          # (N, N)
+    apart = rects_apart(r[:, None], r[None, :], gap)                          # (N, N)
     compat = [int.from_bytes(np.packbits(a, bitorder="little").tobytes(), "little") for a in apart]
     n = len(weight)
     counts = np.bincount(rows, minlength=n)
@@ -795,7 +764,7 @@ def _search(opts: Options, pick: np.ndarray, gap: float, budget: int) -> np.ndar
     order = np.argsort(opts.key, kind="stable")
     keys = opts.key[order]
     lo, hi = np.searchsorted(keys, faces), np.searchsorted(keys, faces, side="right")
-    rects = _rects(opts.boxes)
+    rects = rects_of(opts.boxes)
     pick = pick.copy()
     for k in np.argsort(hi - lo, kind="stable"):
         if budget <= 0:
