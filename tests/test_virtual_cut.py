@@ -249,3 +249,14 @@ def test_the_tip_of_a_narrow_slit_is_not_cut_twice_but_a_retraced_line_is():
     assert _cut_twice([BladeStroke("cut", slit)], 0.0, 0.05) < 0.05
     retrace = np.array([[10.0, 0.0], [0.0, 0.0], [10.0, 0.0]])
     assert _cut_twice([BladeStroke("cut", retrace)], 0.0, 0.05) > 9.9
+
+
+@pytest.mark.parametrize("mesh,height,share", [("sphere56", "150mm", 0.0), ("bunny-mc1908", "200mm", 0.05)])
+def test_tabs_fold_under_their_partner_face(mesh, height, share):
+    """A tab that reaches past its partner face once folded pokes out past the partner's other
+    edges on a convex part: tab shapes that stay inside the partner are tried first (before
+    this, 13 % of the sphere's tabs and 49 % of the bunny's reached beyond their partner)."""
+    _, result = _fab(mesh, height)
+    folded = [t for sheet in result.fabrication.sheets for t in fold_sheet(sheet, result.mesh).tabs]
+    beyond = [t for t in folded if t.outside > 0.01]
+    assert folded and len(beyond) <= share * len(folded), (len(beyond), len(folded))

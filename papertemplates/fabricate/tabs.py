@@ -176,6 +176,55 @@ def _full_shape(length: float, tabs: TabsProfile) -> tuple:
     return (w, 0.0, 0.0, run * w, run * w)
 
 
+def _partner_corners(mesh: Mesh, roles: EdgeRoles) -> np.ndarray:
+    """For each seam side (q,): (sin, cos) of the partner face's corner angles at the side's
+    start and end, (q, 4) float64 — the partner being the face across the seam, which the tab
+    is glued under. A side with no partner gets a straight angle (no limit)."""
+    q = len(roles.side_face)
+    out = np.tile(np.array([0.0, -1.0, 0.0, -1.0]), (q, 1))          # 180 degrees: no limit
+    if q == 0:
+        return out
+    faces, verts = mesh.faces, mesh.vertices
+    f, k = roles.side_face.astype(np.int64), roles.side_k.astype(np.int64)
+    va, vb = faces[f, k], faces[f, (k + 1) % 3]
+    order = np.argsort(roles.side_seam, kind="stable")
+    sid = roles.side_seam[order]
+    pair = np.full(q, -1, np.int64)
+    same = sid[1:] == sid[:-1]
+    i0, i1 = order[:-1][same], order[1:][same]
+    pair[i0], pair[i1] = i1, i0
+    has = pair >= 0
+    g = f[np.where(has, pair, 0)]
+
+    def angle_at(v, w1, w2):
+        e1, e2 = verts[w1] - verts[v], verts[w2] - verts[v]
+        c = np.einsum("ij,ij->i", e1, e2) / np.maximum(np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1),
+                                                         1e-300)
+        return np.arccos(np.clip(c, -1.0, 1.0))
+
+    third = faces[g].sum(axis=1) - va - vb                             # the partner's far vertex
+    ang_a, ang_b = angle_at(va, vb, third), angle_at(vb, va, third)
+    out[has] = np.stack([np.sin(ang_a), np.cos(ang_a), np.sin(ang_b), np.cos(ang_b)], axis=1)[has]
+    return out
+
+
+def _under_partner_first(tries, under: np.ndarray, length: float):
+    """`tries` (side, shape) reordered: first those whose tab, folded under the partner face,
+    stays inside it (so it cannot poke out past the partner's other edges on a convex part),
+    then the rest in their order. under : (q, 4) from :func:`_partner_corners`."""
+    later = []
+    for q, shape in tries:
+        w, s0, s1, r0, r1 = shape
+        sa, ca, sb, cb = under[q]
+        x0, x1 = s0 + r0, length - s1 - r1                 # the tab's top corners along the seam
+        inside = all(sa * x - ca * w >= -1e-9 and sb * (length - x) - cb * w >= -1e-9 for x in (x0, x1))
+        if inside:
+            yield q, shape
+        else:
+            later.append((q, shape))
+    yield from later
+
+
 def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
                tabs: TabsProfile, eps: float) -> tuple[list[LocalTab], list[int]]:
     """Tabs for every seam of a net, in each template's own frame.
@@ -212,6 +261,7 @@ def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_poi
     nrm[flip] *= -1.0
 
     prefer = _preferred_sides(mesh, roles, face_template, tabs.zigzag)    # (q,) bool
+    under = _partner_corners(mesh, roles)                                  # (q, 4)
 
     # sides grouped by seam, seams longest first
     by_seam = np.argsort(sid, kind="stable")
@@ -227,7 +277,8 @@ def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_poi
             continue
         sides.sort(key=lambda q: not prefer[q])
         done = False
-        for q, shape in _tries(float(length[sides[0]]), sides, tabs):
+        for q, shape in _under_partner_first(_tries(float(length[sides[0]]), sides, tabs), under,
+                                             float(length[sides[0]])):
             t = int(face_template[sf[q]])
             poly = _trapezoid(a[q], b[q], nrm[q], shape)
             box = (*poly.min(0), *poly.max(0))
