@@ -187,14 +187,10 @@ def _partner_corners(mesh: Mesh, roles: EdgeRoles) -> np.ndarray:
     faces, verts = mesh.faces, mesh.vertices
     f, k = roles.side_face.astype(np.int64), roles.side_k.astype(np.int64)
     va, vb = faces[f, k], faces[f, (k + 1) % 3]
-    order = np.argsort(roles.side_seam, kind="stable")
-    sid = roles.side_seam[order]
-    pair = np.full(q, -1, np.int64)
-    same = sid[1:] == sid[:-1]
-    i0, i1 = order[:-1][same], order[1:][same]
-    pair[i0], pair[i1] = i1, i0
-    has = pair >= 0
-    g = f[np.where(has, pair, 0)]
+    has = mesh.neighbor[f, k] >= 0
+    g = np.where(has, mesh.neighbor[f, k], 0)
+    # the partner runs the seam the other way: side j of g goes vb -> va, its far vertex is j + 2
+    third = faces[g, (np.where(has, mesh.neighbor_side[f, k], 0) + 2) % 3]
 
     def angle_at(v, w1, w2):
         e1, e2 = verts[w1] - verts[v], verts[w2] - verts[v]
@@ -202,7 +198,6 @@ def _partner_corners(mesh: Mesh, roles: EdgeRoles) -> np.ndarray:
                                                          1e-300)
         return np.arccos(np.clip(c, -1.0, 1.0))
 
-    third = faces[g].sum(axis=1) - va - vb                             # the partner's far vertex
     ang_a, ang_b = angle_at(va, vb, third), angle_at(vb, va, third)
     out[has] = np.stack([np.sin(ang_a), np.cos(ang_a), np.sin(ang_b), np.cos(ang_b)], axis=1)[has]
     return out
