@@ -239,21 +239,9 @@ def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_poi
     if not tabs.enabled or n_seams == 0:
         return [], list(range(1, n_seams + 1)) if not tabs.enabled else []
     # faces and placed tabs of every template on one grid each, for the collision tests
-    obstacles = _Obstacles(max(tabs.width, float(np.median(mesh.edge_length)) if len(mesh.edge_length) else 1.0))
-    lo_all, hi_all = face_points.min(axis=1), face_points.max(axis=1)
-    for f in np.nonzero(mesh.area > 0)[0].tolist():
-        obstacles.add(int(face_template[f]), face_points[f].tolist(), (*lo_all[f], *hi_all[f]), f)
-
-    # outward normal of each seam side: away from the face's third vertex
+    obstacles = _face_obstacles(mesh, face_template, face_points, tabs)
     sf, sk, sid = roles.side_face, roles.side_k, roles.side_seam
-    a = face_points[sf, sk]
-    b = face_points[sf, (sk + 1) % 3]
-    c = face_points[sf, (sk + 2) % 3]
-    d = b - a
-    length = np.hypot(d[:, 0], d[:, 1])
-    nrm = np.stack([d[:, 1], -d[:, 0]], axis=1) / np.where(length > 0, length, 1.0)[:, None]
-    flip = np.einsum("ij,ij->i", nrm, c - a) > 0
-    nrm[flip] *= -1.0
+    a, b, length, nrm = _side_frames(roles, face_points)
 
     prefer = _preferred_sides(mesh, roles, face_template, tabs.zigzag)    # (q,) bool
     under = _partner_corners(mesh, roles)                                  # (q, 4)
@@ -314,6 +302,30 @@ class _Obstacles:
         for k in grid_near(grid, box, self.inv, self.boxes, eps):
             if self.face[k] != face:
                 yield k
+
+
+def _face_obstacles(mesh: Mesh, face_template: np.ndarray, face_points: np.ndarray, tabs: TabsProfile
+                    ) -> _Obstacles:
+    """Every face with area, on its template's grid (cells about a tab or an edge wide)."""
+    obstacles = _Obstacles(max(tabs.width, float(np.median(mesh.edge_length)) if len(mesh.edge_length) else 1.0))
+    lo, hi = face_points.min(axis=1), face_points.max(axis=1)
+    for f in np.nonzero(mesh.area > 0)[0].tolist():
+        obstacles.add(int(face_template[f]), face_points[f].tolist(), (*lo[f], *hi[f]), f)
+    return obstacles
+
+
+def _side_frames(roles: EdgeRoles, face_points: np.ndarray):
+    """Each seam side's start and end (q, 2), length (q,) and outward unit normal (q, 2): away
+    from its face's third vertex, where a tab goes."""
+    sf, sk = roles.side_face, roles.side_k
+    a = face_points[sf, sk]
+    b = face_points[sf, (sk + 1) % 3]
+    c = face_points[sf, (sk + 2) % 3]
+    d = b - a
+    length = np.hypot(d[:, 0], d[:, 1])
+    nrm = np.stack([d[:, 1], -d[:, 0]], axis=1) / np.where(length > 0, length, 1.0)[:, None]
+    nrm[np.einsum("ij,ij->i", nrm, c - a) > 0] *= -1.0
+    return a, b, length, nrm
 
 
 def _fits(cand: list, box: tuple, template: int, face: int, obstacles: _Obstacles, eps: float) -> bool:
@@ -423,19 +435,8 @@ class _Room:
 
     def __init__(self, mesh, roles, face_template, face_points, tabs, eps, placed):
         self.tabs, self.eps, self.roles, self.ft = tabs, eps, roles, face_template
-        self.grid = _Obstacles(max(tabs.width, float(np.median(mesh.edge_length)) if len(mesh.edge_length) else 1.0))
-        lo, hi = face_points.min(axis=1), face_points.max(axis=1)
-        for f in np.nonzero(mesh.area > 0)[0].tolist():
-            self.grid.add(int(face_template[f]), face_points[f].tolist(), (*lo[f], *hi[f]), f)
-        sf, sk = roles.side_face, roles.side_k
-        self.a = face_points[sf, sk]
-        self.b = face_points[sf, (sk + 1) % 3]
-        c = face_points[sf, (sk + 2) % 3]
-        d = self.b - self.a
-        self.length = np.hypot(d[:, 0], d[:, 1])
-        nrm = np.stack([d[:, 1], -d[:, 0]], axis=1) / np.where(self.length > 0, self.length, 1.0)[:, None]
-        nrm[np.einsum("ij,ij->i", nrm, c - self.a) > 0] *= -1.0       # outwards, away from the third vertex
-        self.nrm = nrm
+        self.grid = _face_obstacles(mesh, face_template, face_points, tabs)
+        self.a, self.b, self.length, self.nrm = _side_frames(roles, face_points)
         self.sides: dict[int, list[int]] = {}
         for q, s in enumerate(roles.side_seam.tolist()):
             if self.length[q] > 0:
