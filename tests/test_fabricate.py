@@ -274,5 +274,69 @@ def test_splitting_handles_trees_in_any_order():
     ft = np.full(14, -1)
     ft[faces] = 0
     out = split_templates([tpl], ft, [(10, 13)])
-    assert sorted(len(t.faces) for t in out) == [1, 3] or sorted(len(t.faces) for t in out) == [2, 2]
+    # each link on the path opens the slit: the one cutting off the smallest branch is cut
+    assert [len(t.faces) for t in out] == [3, 1]
+    assert out[1].faces.tolist() == [13]
     assert sorted(np.concatenate([t.faces for t in out]).tolist()) == [10, 11, 12, 13]
+
+
+def _flat_grid(nx: int, ny: int):
+    """A flat nx x ny grid of unit squares, two triangles each, and each face's corners in the plane."""
+    from papertemplates.mesh import mesh_from_arrays
+    vs = np.array([(i, j, 0.0) for j in range(ny + 1) for i in range(nx + 1)], float)
+    tri = []
+    for j in range(ny):
+        for i in range(nx):
+            a, b, c, d = j * (nx + 1) + i, j * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i + 1, (j + 1) * (nx + 1) + i
+            tri += [(a, b, c), (a, c, d)]
+    mesh = mesh_from_arrays(vs, np.array(tri))
+    return mesh, mesh.vertices[mesh.faces][:, :, :2].astype(float)
+
+
+def _template(mesh, pts, faces):
+    """A template of `faces` (connected) laid flat as in the plane, its growth tree breadth-first."""
+    from papertemplates.unfold.net import Template
+    inside = set(faces)
+    order, parent, seen = [faces[0]], [-1], {faces[0]: 0}
+    head = 0
+    while head < len(order):
+        f = order[head]
+        for g in mesh.neighbor[f].tolist():
+            if g in inside and g not in seen:
+                seen[g] = len(order)
+                order.append(g)
+                parent.append(head)
+        head += 1
+    assert len(order) == len(faces)
+    return Template(np.array(order), pts[order], np.array(parent), 0)
+
+
+def test_small_templates_join_the_neighbour_they_share_fewest_seams_with():
+    from papertemplates.fabricate.refine import Join, merge_small
+    from papertemplates.unfold.net import Sheet
+    mesh, pts = _flat_grid(4, 3)
+    # a face whose three sides all have neighbours; two of them go to template A, one to B
+    f = next(f for f in range(mesh.n_faces) if (mesh.neighbor[f] >= 0).all()
+             and all((mesh.neighbor[g] >= 0).sum() >= 2 for g in mesh.neighbor[f]))
+    n0, n1, n2 = mesh.neighbor[f].tolist()
+    k_b = 2
+    b_faces = [n2] + [g for g in mesh.neighbor[n2].tolist() if g >= 0 and g not in (f, n0, n1)][:1]
+    a_faces = [g for g in range(mesh.n_faces) if g != f and g not in b_faces]
+    a, b, small = (_template(mesh, pts, x) for x in (a_faces, b_faces, [f]))
+    sheet = Sheet(100.0, 100.0)
+
+    out, joins = merge_small(mesh, [a, b, small], sheet, 1, 1e-9)
+    # joined to B: on A it would leave the seam between them as a slit inside one template
+    assert joins == [Join(f, f, k_b)]
+    assert len(out) == 2 and sorted(out[1].faces.tolist()) == sorted(b_faces + [f])
+
+    # that seam refused (it closed a slit or lost a tab): the next seam, onto A
+    out, joins = merge_small(mesh, [a, b, small], sheet, 1, 1e-9, refused=frozenset({Join(f, f, k_b)}))
+    assert len(joins) == 1 and joins[0].side in (0, 1)
+    assert len(out) == 2 and f in out[0].faces.tolist()
+
+    # a template larger than max_faces is tried only when named in `also` (a branch just split off)
+    _, joins = merge_small(mesh, [a, small, b], sheet, 0, 1e-9)
+    assert joins == []
+    _, joins = merge_small(mesh, [a, small, b], sheet, 0, 1e-9, also=frozenset({f}))
+    assert [j.seed for j in joins] == [f]

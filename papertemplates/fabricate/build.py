@@ -25,7 +25,7 @@ from .labels import (Options, choose, edge_options, place_template_numbers, tab_
 from .model import (FabSheet, FabStats, FabTemplate, Fabrication, Fill, LabelReport, LabelShare, Paper,
                     Stroke, Tab, TemplatePlacement)
 from .outline import template_outline
-from .refine import build_order, merge_small, split_templates
+from .refine import Join, build_order, merge_small, split_templates
 from .registration import registration_marks, sheet_origin
 from .scale import model_scale, scaled_mesh
 from .seams import EdgeRoles, edge_roles
@@ -133,6 +133,8 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
 MAX_SPLIT_ROUNDS = 3
 #: templates of at most this many faces are glued back onto a neighbour where they fit
 MERGE_MAX_FACES = 4
+#: rounds of gluing small templates back (each places every tab once)
+MERGE_ROUNDS = 4
 
 
 def _blocked_slits(roles: EdgeRoles, ft: np.ndarray, tabless: list[int]) -> list[tuple[int, int]]:
@@ -292,9 +294,9 @@ def _tabbed_templates(mm: Mesh, net: Net, sheet: Sheet, profile: Profile, eps: f
                       notes: list[str]) -> TabbedTemplates:
     """Tabs on every seam that has room: templates split where a slit leaves none, then small
     templates glued back onto a neighbour where that loses no tab."""
-    tabbed = _split_for_tabs(mm, list(net.templates), sheet, profile, eps, tol)
+    tabbed, split_off = _split_for_tabs(mm, list(net.templates), sheet, profile, eps, tol)
     if profile.tabs.enabled:
-        tabbed = _merge_small(mm, tabbed, sheet, profile, eps, tol)
+        tabbed = _merge_small(mm, tabbed, sheet, profile, eps, tol, split_off)
     if tabbed.n_split:
         notes.append(f"{tabbed.n_split} templates split off where a slit left no room for a tab"
                      + (f"; {tabbed.n_merged} small templates glued back onto a neighbour" if tabbed.n_merged
@@ -305,9 +307,12 @@ def _tabbed_templates(mm: Mesh, net: Net, sheet: Sheet, profile: Profile, eps: f
 
 
 def _split_for_tabs(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance
-                    ) -> TabbedTemplates:
-    """Place tabs; where a tab-less seam's two sides lie on one template, split it and try again."""
+                    ) -> tuple[TabbedTemplates, frozenset[int]]:
+    """Place tabs; where a tab-less seam's two sides lie on one template, split it and try again.
+
+    Returns the tabbed templates and the first faces of the branches split off."""
     n_split = 0
+    seeds = {int(t.faces[0]) for t in local}
     for rounds in range(MAX_SPLIT_ROUNDS + 1):
         tabbed = _tab_net(mm, local, sheet, profile, eps, tol)
         if not profile.tabs.enabled or rounds == MAX_SPLIT_ROUNDS:
@@ -318,28 +323,55 @@ def _split_for_tabs(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: 
             break
         n_split += len(new) - len(local)
         local = new
-    return replace(tabbed, n_split=n_split)
+    split_off = frozenset(int(t.faces[0]) for t in local) - seeds
+    return replace(tabbed, n_split=n_split), split_off
 
 
 def _merge_small(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profile, eps: float,
-                 tol: Tolerance) -> TabbedTemplates:
-    """Glue small templates back onto a neighbour where they fit; undo any that close a slit or
-    lose a tab."""
-    exclude: set[int] = set()
-    for _ in range(3):
-        cand, seeds = merge_small(mm, list(tabbed.templates), sheet, MERGE_MAX_FACES, eps, frozenset(exclude))
-        if not seeds:
-            break
+                 tol: Tolerance, split_off: frozenset[int] = frozenset()) -> TabbedTemplates:
+    """Glue small templates, and the branches just split off, onto a neighbour where they fit.
+
+    Each trial glues every candidate onto its best seam that fits (see :func:`merge_small`) and
+    places the tabs; a join that closes a slit or loses a tab is refused and its template sits
+    out until the others are accepted, then tries its next seam. At most `MERGE_ROUNDS` trials
+    (each places every tab once)."""
+    base, merged = tabbed, 0
+    refused: set[Join] = set()
+    waiting: set[int] = set()
+    for _ in range(MERGE_ROUNDS):
+        cand, joins = merge_small(mm, list(base.templates), sheet, MERGE_MAX_FACES, eps, frozenset(waiting),
+                                  refused=frozenset(refused), also=split_off)
+        if not joins:
+            if not waiting:
+                break
+            waiting.clear()                   # the rest have had their go: the waiting ones' turn
+            continue
         trial = _tab_net(mm, cand, sheet, profile, eps, tol)
-        bad = {int(trial.ft[a]) for a, _ in _blocked_slits(trial.roles, trial.ft, list(trial.tabless))}
-        if len(trial.tabless) > len(tabbed.tabless):
-            lost = np.isin(trial.roles.side_seam, np.asarray(trial.tabless, dtype=np.int64))
-            bad |= set(trial.ft[trial.roles.side_face[lost]].tolist())
-        newly = {s for s in seeds if int(trial.ft[s]) in bad}
-        if not newly and len(trial.tabless) <= len(tabbed.tabless):
-            return replace(trial, n_split=tabbed.n_split, n_merged=len(seeds))
-        exclude |= newly or set(seeds)
-    return tabbed
+        bad = _templates_worse(trial, base)
+        failed = {j for j in joins if int(trial.ft[j.seed]) in bad}
+        if not failed and len(trial.tabless) <= len(base.tabless):
+            base, merged = trial, merged + len(joins)
+            waiting.clear()
+            continue
+        failed = failed or set(joins)
+        refused |= failed
+        waiting |= {j.seed for j in failed}
+    if base is tabbed:
+        return tabbed
+    return replace(base, n_split=tabbed.n_split, n_merged=merged)
+
+
+def _templates_worse(trial: TabbedTemplates, before: TabbedTemplates) -> set[int]:
+    """Templates of `trial` with a blocked slit or a seam that had a tab `before` and has none."""
+    bad = {int(trial.ft[a]) for a, _ in _blocked_slits(trial.roles, trial.ft, list(trial.tabless))}
+    # seam ids are renumbered with the templates: compare mesh edges
+    had = np.zeros(len(trial.roles.seam_id), bool)
+    had[before.roles.seam_edge[np.asarray(before.tabless, dtype=np.int64) - 1]] = True
+    lost_edge = trial.roles.seam_edge[np.asarray(trial.tabless, dtype=np.int64) - 1]
+    lost_ids = trial.roles.seam_id[lost_edge[~had[lost_edge]]]
+    lost = np.isin(trial.roles.side_seam, lost_ids)
+    bad |= set(trial.ft[trial.roles.side_face[lost]].tolist())
+    return bad
 
 
 def _too_small_notes(outlines) -> list[str]:

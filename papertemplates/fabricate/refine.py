@@ -11,6 +11,8 @@ a valid net: a branch of the growth tree is connected, and so is what remains.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..unfold.net import Template
@@ -49,7 +51,9 @@ def _split_one(tpl: Template, pairs: list[tuple[int, int]]) -> list[Template]:
     """Cut the growth tree of one template until no pair shares a piece.
 
     Greedy multicut: each cut is the tree link that separates the most pairs still
-    together (ties: the more even split), so one cut often opens several slits.
+    together, so one cut often opens several slits; on a tie the link that cuts off the
+    smallest branch, the least change, which :func:`merge_small` can then glue onto a
+    neighbour elsewhere.
     The pieces keep build order: the piece with the seed first, then each cut-off
     branch after the piece it hangs from."""
     if not pairs:
@@ -74,7 +78,7 @@ def _split_one(tpl: Template, pairs: list[tuple[int, int]]) -> list[Template]:
     together = [True] * len(paths)
     cuts: list[int] = []
     while count:
-        best = max(count, key=lambda c: (count[c], -abs(k - 2 * size[c])))
+        best = max(count, key=lambda c: (count[c], -size[c]))
         if count[best] <= 0:
             break
         alive[best] = False
@@ -202,21 +206,35 @@ def _rigid(pa: np.ndarray, pb: np.ndarray, qa: np.ndarray, qb: np.ndarray):
     return rot, qa - rot @ pa
 
 
+@dataclass(frozen=True)
+class Join:
+    """A small template glued onto a neighbour: its template's first face `seed` (its name while
+    templates are renumbered) and the seam it joins across, as its face `face`'s side `side`."""
+
+    seed: int
+    face: int
+    side: int
+
+
 def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: float,
-                exclude: frozenset = frozenset()) -> tuple[list[Template], list[int]]:
+                exclude: frozenset = frozenset(), refused: frozenset = frozenset(),
+                also: frozenset = frozenset()) -> tuple[list[Template], list[Join]]:
     """Glue templates of at most `max_faces` faces back onto a neighbouring template.
 
     A small template joins a neighbour across one of its seams when, turned onto
     that seam, it overlaps none of the neighbour's faces and the two together
     still fit the sheet; it is then part of the neighbour (its faces appended in
-    build order, joined to the neighbour's face across the seam).
+    build order, joined to the neighbour's face across the seam). Its seams are
+    tried longest first.
 
     Parameters
     ----------
     templates : in build order, each in its own frame
     exclude : faces (seeds of small templates) that must not be merged
+    refused : :class:`Join` s not to try again (a caller found they close a slit or lose a tab)
+    also : seeds of templates tried whatever their size (branches just split off)
 
-    Returns the new template list and the seed faces of the templates merged.
+    Returns the new template list and the joins made.
     """
     from ..geometry import convex_apart, find_fit_angle
 
@@ -225,21 +243,30 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
     for i, t in enumerate(templates):
         owner[t.faces] = i
     pieces: list[Template | None] = list(templates)
-    merged_seeds: list[int] = []
+    joins: list[Join] = []
     nb, nbs = mesh.neighbor, mesh.neighbor_side
     for i in range(len(pieces)):
         small = pieces[i]
-        if small is None or len(small.faces) > max_faces or int(small.faces[0]) in exclude:
+        if small is None or int(small.faces[0]) in exclude:
             continue
-        # candidate joins: (edge length, own face position, side, other face, other side)
+        seed = int(small.faces[0])
+        if len(small.faces) > max_faces and seed not in also:
+            continue
+        # candidate joins: (seams shared with that neighbour, edge length, own face position, side,
+        # other face, other side); every seam shared beyond the one joined becomes a slit on the
+        # merged template, so neighbours sharing fewest come first
         options = []
+        shared: dict[int, int] = {}
         for p, f in enumerate(small.faces.tolist()):
             for k in range(3):
                 g = int(nb[f, k])
                 if g < 0 or owner[g] == i or owner[g] < 0 or pieces[owner[g]] is None:
                     continue
-                options.append((-float(mesh.side_length[f, k]), p, k, g, int(nbs[f, k])))
-        for _, p, k, g, j in sorted(options):
+                shared[int(owner[g])] = shared.get(int(owner[g]), 0) + 1
+                if Join(seed, f, k) not in refused:
+                    options.append((-float(mesh.side_length[f, k]), p, k, g, int(nbs[f, k])))
+        options = [(shared[int(owner[o[3]])], *o) for o in options]
+        for _, _, p, k, g, j in sorted(options):
             ti = int(owner[g])
             host = pieces[ti]
             if host is None:
@@ -265,10 +292,10 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
                                   np.concatenate([host.parent, new_parent]), host.sheet, host.rotation)
             owner[small.faces] = ti
             pieces[i] = None
-            merged_seeds.append(int(small.faces[0]))
+            joins.append(Join(seed, int(small.faces[p]), k))
             break
     out = [t for t in pieces if t is not None]
-    return [Template(t.faces, t.points, t.parent, k, t.rotation) for k, t in enumerate(out)], merged_seeds
+    return [Template(t.faces, t.points, t.parent, k, t.rotation) for k, t in enumerate(out)], joins
 
 
 def _reroot(parent: np.ndarray, root: int) -> tuple[list[int], list[int]]:
