@@ -265,8 +265,8 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
                 shared[int(owner[g])] = shared.get(int(owner[g]), 0) + 1
                 if Join(seed, f, k) not in refused:
                     options.append((-float(mesh.side_length[f, k]), p, k, g, int(nbs[f, k])))
-        options = [(shared[int(owner[o[3]])], *o) for o in options]
-        for _, _, p, k, g, j in sorted(options):
+        ranked = sorted((shared[int(owner[g])], length, p, k, g, j) for length, p, k, g, j in options)
+        for _, _, p, k, g, j in ranked:
             ti = int(owner[g])
             host = pieces[ti]
             if host is None:
