@@ -41,7 +41,7 @@ STAGES = [
     ("papertemplates.fabricate.build", "remove_slivers", "slivers"),
     ("papertemplates.fabricate.build", "split_templates", "split"),
     ("papertemplates.fabricate.build", "merge_small", "merge small"),
-    ("papertemplates.fabricate.build", "place_tabs", "tabs"),
+    ("papertemplates.fabricate.build", "place_all_tabs", "tabs"),
     ("papertemplates.fabricate.build", "_outlines", "outlines"),
     ("papertemplates.fabricate.build", "pack", "packing"),
     ("papertemplates.fabricate.build", "_sheet_labels", "labels"),

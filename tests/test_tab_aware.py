@@ -67,7 +67,7 @@ def test_seams_just_over_min_length_get_a_tab_within_bounds():
     for _, (w, s0, s1, r0, r1) in shapes:
         assert w >= tabs.min_width and 3.2 - s0 - s1 >= tabs.min_length
         assert 3.2 - s0 - s1 - r0 - r1 > 0                # the top keeps a length
-    assert candidate_shapes(2.9, tabs) == []
+    assert candidate_shapes(2.9, tabs) == ()
 
 
 def test_optimizer_never_closes_a_slit_without_room_for_a_tab():

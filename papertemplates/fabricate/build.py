@@ -25,11 +25,11 @@ from .labels import (Options, choose, edge_options, place_template_numbers, tab_
 from .model import (FabSheet, FabStats, FabTemplate, Fabrication, Fill, LabelReport, LabelShare, Paper,
                     Stroke, Tab, TemplatePlacement)
 from .outline import template_outline
-from .refine import Join, build_order, merge_small, split_templates
+from .refine import Join, build_order, leaf_moves, merge_small, split_templates
 from .registration import registration_marks, sheet_origin
 from .scale import model_scale, scaled_mesh
 from .seams import EdgeRoles, edge_roles
-from .tabs import PULL_BACK, STEEP_SIDES, free_tabless, place_tabs
+from .tabs import PULL_BACK, STEEP_SIDES, place_all_tabs
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,7 +134,9 @@ MAX_SPLIT_ROUNDS = 3
 #: templates of at most this many faces are glued back onto a neighbour where they fit
 MERGE_MAX_FACES = 4
 #: rounds of gluing small templates back (each places every tab once)
-MERGE_ROUNDS = 4
+MERGE_ROUNDS = 3
+#: rounds of moving faces across tab-less seams (each places every tab once)
+MOVE_ROUNDS = 3
 
 
 def _blocked_slits(roles: EdgeRoles, ft: np.ndarray, tabless: list[int]) -> list[tuple[int, int]]:
@@ -259,6 +261,7 @@ class TabbedTemplates:
     tabs : the placed tabs
     tabless : ids of seams without a tab
     n_split, n_merged : templates split off to open a slit, small templates glued back
+    n_moved : faces moved across a tab-less seam so it folds
     """
 
     templates: tuple[Template, ...]
@@ -269,6 +272,7 @@ class TabbedTemplates:
     tabless: tuple[int, ...]
     n_split: int = 0
     n_merged: int = 0
+    n_moved: int = 0
 
     def tabs_of(self) -> list[list]:
         """The tabs of each template."""
@@ -284,10 +288,45 @@ def _tab_net(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: float, 
     ft = _face_template(mm.n_faces, local)
     fp = _face_points(mm.n_faces, local)          # (f, 3, 2) mm, each template in its own frame
     roles = edge_roles(mm, ft, fp, max(sheet.width, sheet.height), tol)
-    tabs, tabless = place_tabs(mm, roles, ft, fp, profile.tabs, eps)
-    # the greedy leaves short seams where a neighbour's big tab took the room: reshape those
-    tabs, tabless = free_tabless(mm, roles, ft, fp, profile.tabs, eps, tabs, tabless)
+    # the greedy leaves short seams where a neighbour's big tab took the room: those reshaped
+    tabs, tabless = place_all_tabs(mm, roles, ft, fp, profile.tabs, eps)
     return TabbedTemplates(tuple(local), ft, fp, roles, tuple(tabs), tuple(tabless))
+
+
+def _retab(mm: Mesh, base: TabbedTemplates, local: list, sheet: Sheet, profile: Profile, eps: float,
+           tol: Tolerance) -> TabbedTemplates:
+    """Roles and tabs of `local`, a few templates changed from `base`'s: the tabs of templates
+    that stayed as they were are kept, only the seams touching a changed template get theirs
+    anew (around the kept ones). A valid placement, like :func:`_tab_net`'s, for a fraction of
+    its time; it need not be the one :func:`_tab_net` would give."""
+    ft = _face_template(mm.n_faces, local)
+    fp = _face_points(mm.n_faces, local)
+    roles = edge_roles(mm, ft, fp, max(sheet.width, sheet.height), tol)
+    new_index = _same_templates(base.templates, local)                    # old index -> new index
+    kept = [replace(t, seam=int(roles.seam_id[t.edge]), template=new_index[t.template])
+            for t in base.tabs if t.template in new_index]
+    changed = np.ones(len(local), bool)
+    changed[list(new_index.values())] = False
+    touching = np.unique(roles.side_seam[changed[ft[roles.side_face]]])
+    has_tab = np.zeros(len(roles.seam_edge) + 1, bool)
+    has_tab[[t.seam for t in kept]] = True
+    todo = touching[~has_tab[touching]]
+    tabs, _ = place_all_tabs(mm, roles, ft, fp, profile.tabs, eps, only=todo, placed=kept)
+    has_tab[:] = False
+    has_tab[[t.seam for t in tabs]] = True
+    return TabbedTemplates(tuple(local), ft, fp, roles, tuple(tabs), tuple((np.nonzero(~has_tab[1:])[0] + 1).tolist()))
+
+
+def _same_templates(old: tuple[Template, ...], new: list) -> dict[int, int]:
+    """Old template index -> new index, for the templates of `new` that are one of `old` unchanged
+    (same faces at the same points)."""
+    by_first = {int(t.faces[0]): i for i, t in enumerate(old)}
+    out = {}
+    for j, t in enumerate(new):
+        i = by_first.get(int(t.faces[0]))
+        if i is not None and np.array_equal(old[i].faces, t.faces) and np.array_equal(old[i].points, t.points):
+            out[i] = j
+    return out
 
 
 def _tabbed_templates(mm: Mesh, net: Net, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance,
@@ -297,6 +336,10 @@ def _tabbed_templates(mm: Mesh, net: Net, sheet: Sheet, profile: Profile, eps: f
     tabbed, split_off = _split_for_tabs(mm, list(net.templates), sheet, profile, eps, tol)
     if profile.tabs.enabled:
         tabbed = _merge_small(mm, tabbed, sheet, profile, eps, tol, split_off)
+        tabbed = _move_for_tabs(mm, tabbed, sheet, profile, eps, tol)
+        if tabbed.n_moved:
+            notes.append(f"{tabbed.n_moved} faces moved onto the template across a seam without a tab, "
+                         "so the seam folds instead")
     if tabbed.n_split:
         notes.append(f"{tabbed.n_split} templates split off where a slit left no room for a tab"
                      + (f"; {tabbed.n_merged} small templates glued back onto a neighbour" if tabbed.n_merged
@@ -313,8 +356,10 @@ def _split_for_tabs(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: 
     Returns the tabbed templates and the first faces of the branches split off."""
     n_split = 0
     seeds = {int(t.faces[0]) for t in local}
+    tabbed = _tab_net(mm, local, sheet, profile, eps, tol)
     for rounds in range(MAX_SPLIT_ROUNDS + 1):
-        tabbed = _tab_net(mm, local, sheet, profile, eps, tol)
+        if rounds:
+            tabbed = _retab(mm, tabbed, local, sheet, profile, eps, tol)
         if not profile.tabs.enabled or rounds == MAX_SPLIT_ROUNDS:
             break
         blocked = _blocked_slits(tabbed.roles, tabbed.ft, list(tabbed.tabless))
@@ -346,7 +391,7 @@ def _merge_small(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profi
                 break
             waiting.clear()                   # the rest have had their go: the waiting ones' turn
             continue
-        trial = _tab_net(mm, cand, sheet, profile, eps, tol)
+        trial = _retab(mm, base, cand, sheet, profile, eps, tol)
         bad = _templates_worse(trial, base)
         failed = {j for j in joins if int(trial.ft[j.seed]) in bad}
         if not failed and len(trial.tabless) <= len(base.tabless):
@@ -361,9 +406,59 @@ def _merge_small(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profi
     return replace(base, n_split=tabbed.n_split, n_merged=merged)
 
 
+def _move_for_tabs(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profile, eps: float,
+                   tol: Tolerance) -> TabbedTemplates:
+    """Fold seams that got no tab by moving one face across each (see :func:`leaf_moves`).
+
+    A trial moves a face on every tab-less seam where one can go, then places the tabs, and is
+    kept when fewer seams are left without a tab in all; a move on a template that lost a tab is
+    not tried again. At most `MOVE_ROUNDS` trials."""
+    base, moved = tabbed, 0
+    refused: set[tuple[int, int]] = set()
+    for _ in range(MOVE_ROUNDS):
+        seams = _tabless_sides(mm, base)
+        if not seams:
+            break
+        cand, moves = leaf_moves(mm, list(base.templates), seams, sheet, eps, profile.tabs.min_length,
+                                 frozenset(refused))
+        if not moves:
+            break
+        trial = _retab(mm, base, cand, sheet, profile, eps, tol)
+        bad = _templates_worse(trial, base)
+        failed = {m for m in moves if int(trial.ft[m.face]) in bad or int(trial.ft[m.donor]) in bad}
+        refused |= {m.key for m in failed}
+        if len(trial.tabless) < len(base.tabless):
+            # fewer seams without a tab in all: kept, even if a move cost some seam its tab
+            base, moved = trial, moved + len(moves) - len(failed)
+        elif not failed:
+            break
+    if base is tabbed:
+        return tabbed
+    return replace(base, n_split=tabbed.n_split, n_merged=tabbed.n_merged, n_moved=moved)
+
+
+def _tabless_sides(mm: Mesh, tabbed: TabbedTemplates) -> list[tuple[int, int, int, int]]:
+    """(face, side, face, side) of each tab-less seam with two faces, longest seam first."""
+    roles = tabbed.roles
+    if not tabbed.tabless:
+        return []
+    want = np.zeros(len(roles.seam_edge) + 1, bool)
+    want[np.asarray(tabbed.tabless, dtype=np.int64)] = True
+    sel = np.nonzero(want[roles.side_seam])[0]
+    sel = sel[np.argsort(roles.side_seam[sel], kind="stable")]
+    sides: dict[int, list[tuple[int, int]]] = {}
+    for q in sel.tolist():
+        sides.setdefault(int(roles.side_seam[q]), []).append((int(roles.side_face[q]), int(roles.side_k[q])))
+    pairs = [(sid, s) for sid, s in sides.items() if len(s) == 2]
+    length = mm.edge_length[roles.seam_edge]
+    pairs.sort(key=lambda x: -float(length[x[0] - 1]))
+    return [(a, ka, b, kb) for _, ((a, ka), (b, kb)) in pairs]
+
+
 def _templates_worse(trial: TabbedTemplates, before: TabbedTemplates) -> set[int]:
-    """Templates of `trial` with a blocked slit or a seam that had a tab `before` and has none."""
-    bad = {int(trial.ft[a]) for a, _ in _blocked_slits(trial.roles, trial.ft, list(trial.tabless))}
+    """Templates of `trial` on a seam without a tab that was not a tab-less seam `before` (it had
+    a tab, or was a fold and is now a slit no tab fits)."""
+    bad: set[int] = set()
     # seam ids are renumbered with the templates: compare mesh edges
     had = np.zeros(len(trial.roles.seam_id), bool)
     had[before.roles.seam_edge[np.asarray(before.tabless, dtype=np.int64) - 1]] = True

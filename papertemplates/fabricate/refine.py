@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry import convex_apart, find_fit_angle
 from ..unfold.net import Template
 
 
@@ -236,8 +237,6 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
 
     Returns the new template list and the joins made.
     """
-    from ..geometry import convex_apart, find_fit_angle
-
     n = mesh.n_faces
     owner = np.full(n, -1, np.int64)
     for i, t in enumerate(templates):
@@ -276,9 +275,7 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
             rot, off = _rigid(small.points[p, k], small.points[p, (k + 1) % 3],
                               host.points[gpos, (j + 1) % 3], host.points[gpos, j])
             moved = small.points @ rot.T + off                                 # (m, 3, 2)
-            a = np.repeat(moved, len(host.faces), axis=0)
-            b = np.tile(host.points, (len(moved), 1, 1))
-            if not convex_apart(a, b, eps).all():
+            if not _apart(moved, host.points, eps):
                 continue
             allpts = np.concatenate([host.points.reshape(-1, 2), moved.reshape(-1, 2)])
             if find_fit_angle(allpts, sheet.width, sheet.height) is None:
@@ -296,6 +293,16 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
             break
     out = [t for t in pieces if t is not None]
     return [Template(t.faces, t.points, t.parent, k, t.rotation) for k, t in enumerate(out)], joins
+
+
+def _apart(a: np.ndarray, b: np.ndarray, eps: float) -> bool:
+    """Whether no triangle of a (m, 3, 2) overlaps one of b (n, 3, 2): the separating-axis test on
+    the pairs whose bounding boxes meet."""
+    alo, ahi = a.min(axis=1), a.max(axis=1)
+    blo, bhi = b.min(axis=1), b.max(axis=1)
+    meet = ((alo[:, None, :] < bhi[None, :, :] - eps) & (ahi[:, None, :] > blo[None, :, :] + eps)).all(axis=2)
+    i, j = np.nonzero(meet)
+    return bool(convex_apart(a[i], b[j], eps).all()) if len(i) else True
 
 
 def _reroot(parent: np.ndarray, root: int) -> tuple[list[int], list[int]]:
@@ -347,3 +354,90 @@ def build_order(mesh, templates: list[Template]) -> list[Template]:
                            lambda v: sorted(adj[v], key=largest_first))
     return [Template(templates[i].faces, templates[i].points, templates[i].parent, k, templates[i].rotation)
             for k, i in enumerate(order)]
+
+
+@dataclass(frozen=True)
+class Move:
+    """One face moved to hang from another across a seam: `face` (a leaf of its template's
+    growth tree) leaves its template and joins the template of `onto` across its side `side`,
+    so that seam becomes a fold. `donor` is a face that stays in the template it left."""
+
+    face: int
+    side: int
+    onto: int
+    donor: int
+
+    @property
+    def key(self) -> tuple[int, int]:
+        """(face, onto): the move whatever the templates are numbered."""
+        return self.face, self.onto
+
+
+def leaf_moves(mesh, templates: list[Template], seams: list[tuple[int, int, int, int]], sheet, eps: float,
+               min_seam: float = 0.0, refused: frozenset = frozenset()) -> tuple[list[Template], list[Move]]:
+    """Turn seams into folds by moving a face across them, the smallest change there is.
+
+    For each seam (face a, side ka, face b, side kb) — a seam that got no tab — face a moves to
+    hang from b (or b from a), when that face is a leaf of its template's growth tree (so what
+    it leaves stays connected), its template keeps other faces, and, turned onto the seam, it
+    overlaps no face of its new template and that template still fits the sheet. A template
+    takes part in one move per call, so the moves do not interfere. When a and b share a
+    template the face is re-hung there (the seam becomes its fold, its old fold a seam).
+
+    min_seam : the shortest seam that carries a tab: a face whose sides towards the template it
+      leaves are shorter stays
+    refused : :attr:`Move.key` s not to try again
+
+    Returns the new templates (same count and order) and the moves made; the caller places the
+    tabs and keeps what helped.
+    """
+    pieces = [growth_order(t) for t in templates]
+    owner = np.full(mesh.n_faces, -1, np.int64)
+    pos = np.full(mesh.n_faces, -1, np.int64)
+    for i, t in enumerate(pieces):
+        owner[t.faces] = i
+        pos[t.faces] = np.arange(len(t.faces))
+    busy: set[int] = set()
+    moves: list[Move] = []
+    for a, ka, b, kb in seams:
+        for face, side, onto, other_side in ((a, ka, b, kb), (b, kb, a, ka)):
+            src, dst = int(owner[face]), int(owner[onto])
+            if src < 0 or dst < 0 or src in busy or dst in busy or (face, onto) in refused:
+                continue
+            tpl = pieces[src]
+            p = int(pos[face])
+            if len(tpl.faces) < 2 or (tpl.parent == p).any():
+                continue                           # its template would vanish or fall apart
+            if any(mesh.side_length[face, k] < min_seam for k in range(3)
+                   if k != side and owner[mesh.neighbor[face, k]] == src and mesh.neighbor[face, k] != onto):
+                continue                           # a side it leaves behind would be a seam too short for a tab
+            rest = _without(tpl, p)
+            host = rest if src == dst else pieces[dst]
+            q = int(np.nonzero(host.faces == onto)[0][0])
+            # face's vertex `side` is onto's vertex other_side+1, and the other way round
+            rot, off = _rigid(tpl.points[p, side], tpl.points[p, (side + 1) % 3],
+                              host.points[q, (other_side + 1) % 3], host.points[q, other_side])
+            moved = tpl.points[p] @ rot.T + off                                    # (3, 2)
+            if not _apart(moved[None], host.points, eps):
+                continue
+            if find_fit_angle(np.concatenate([host.points.reshape(-1, 2), moved]), sheet.width, sheet.height) is None:
+                continue
+            grown = Template(np.append(host.faces, face), np.concatenate([host.points, moved[None]]),
+                             np.append(host.parent, q), host.sheet, host.rotation)
+            donor = int(rest.faces[0])
+            pieces[dst] = grown
+            if src != dst:
+                pieces[src] = rest
+                owner[rest.faces], pos[rest.faces] = src, np.arange(len(rest.faces))
+            owner[grown.faces], pos[grown.faces] = dst, np.arange(len(grown.faces))
+            busy |= {src, dst}
+            moves.append(Move(face, side, onto, donor))
+            break
+    return [Template(t.faces, t.points, t.parent, k, t.rotation) for k, t in enumerate(pieces)], moves
+
+
+def _without(tpl: Template, p: int) -> Template:
+    """`tpl` less its leaf face at position p."""
+    keep = np.ones(len(tpl.faces), bool)
+    keep[p] = False
+    return _take(tpl, keep)

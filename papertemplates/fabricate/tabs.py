@@ -15,7 +15,9 @@ left is tab-less.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -107,8 +109,17 @@ STEEP_SIDES = (60.0, 75.0)
 _STEEP = 15.0
 
 
-def candidate_shapes(length: float, tabs: TabsProfile) -> list[tuple[float, tuple]]:
+@functools.lru_cache(maxsize=1 << 16)
+def candidate_shapes(length: float, tabs: TabsProfile) -> tuple[tuple[float, tuple], ...]:
     """(glue area, shape) of every tab tried on a seam of `length`, biggest glue area first.
+
+    Cached: the fabrication places the tabs of the same seams several times (split, merge and
+    move trials)."""
+    return tuple(_candidate_shapes(length, tabs))
+
+
+def _candidate_shapes(length: float, tabs: TabsProfile) -> list[tuple[float, tuple]]:
+    """The shapes of :func:`candidate_shapes`.
 
     A shape is (width, shorten_a, shorten_b, run_a, run_b), see :func:`_trapezoid`.
     Full width first; then shortened along the seam, a gentler side at one or both
@@ -221,7 +232,25 @@ def _under_partner_first(tries, under: np.ndarray, length: float):
 
 
 def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
-               tabs: TabsProfile, eps: float) -> tuple[list[LocalTab], list[int]]:
+               tabs: TabsProfile, eps: float, only: np.ndarray | None = None,
+               placed: Sequence[LocalTab] = ()) -> tuple[list[LocalTab], list[int]]:
+    """Tabs for every seam of a net, in each template's own frame (see :func:`_place`)."""
+    out, tabless, _ = _place(mesh, roles, face_template, face_points, tabs, eps, only, placed)
+    return out, tabless
+
+
+def place_all_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
+                   tabs: TabsProfile, eps: float, only: np.ndarray | None = None,
+                   placed: Sequence[LocalTab] = ()) -> tuple[list[LocalTab], list[int]]:
+    """:func:`place_tabs`, then :func:`free_tabless` on what it left, on the same grid of
+    faces and tabs (built once)."""
+    out, tabless, grid = _place(mesh, roles, face_template, face_points, tabs, eps, only, placed)
+    return free_tabless(mesh, roles, face_template, face_points, tabs, eps, out, tabless, grid)
+
+
+def _place(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
+           tabs: TabsProfile, eps: float, only: np.ndarray | None,
+           placed: Sequence[LocalTab]) -> tuple[list[LocalTab], list[int], _Obstacles | None]:
     """Tabs for every seam of a net, in each template's own frame.
 
     Parameters
@@ -229,18 +258,26 @@ def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_poi
     face_template : (f,) int64
     face_points : (f, 3, 2) float64 mm, each template in its frame
     eps : overlap tolerance, mm
+    only : (s,) int64 seam ids to place tabs on (default: every seam)
+    placed : tabs already placed on other seams, kept (obstacles for the new ones)
 
     Returns
     -------
-    tabs : list of LocalTab
-    tabless : seam ids that got no tab
+    tabs : list of LocalTab, `placed` and the new ones, by seam
+    tabless : seam ids (of those placed) that got no tab
+    grid : the faces and tabs the tabs were tested against (None when no tab was tried)
     """
     n_seams = len(roles.seam_edge)
     if not tabs.enabled or n_seams == 0:
-        return [], list(range(1, n_seams + 1)) if not tabs.enabled else []
-    # faces and placed tabs of every template on one grid each, for the collision tests
-    obstacles = _face_obstacles(mesh, face_template, face_points, tabs)
+        return [], list(range(1, n_seams + 1)) if not tabs.enabled else [], None
     sf, sk, sid = roles.side_face, roles.side_k, roles.side_seam
+    # faces and placed tabs of every template on one grid each, for the collision tests; with
+    # `only`, of the templates those seams lie on
+    where = None if only is None else _templates_of(roles, face_template, only)
+    obstacles = _face_obstacles(mesh, face_template, face_points, tabs, where)
+    for old in placed:
+        if where is None or where[old.template]:
+            obstacles.add_tab(old)
     a, b, length, nrm = _side_frames(roles, face_points)
 
     prefer = _preferred_sides(mesh, roles, face_template, tabs.zigzag)    # (q,) bool
@@ -250,12 +287,17 @@ def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_poi
     by_seam = np.argsort(sid, kind="stable")
     starts = np.searchsorted(sid[by_seam], np.arange(1, n_seams + 2))
     seam_len = mesh.edge_length[roles.seam_edge]
-    out: list[LocalTab] = []
+    out: list[LocalTab] = list(placed)
     tabless: list[int] = []
-    for s_idx in np.argsort(-seam_len, kind="stable"):
+    order = np.argsort(-seam_len, kind="stable")
+    if only is not None:
+        wanted = np.zeros(n_seams, bool)
+        wanted[np.asarray(only, dtype=np.int64) - 1] = True
+        order = order[wanted[order]]
+    for s_idx in order:
         seam = int(s_idx) + 1
         sides = [int(q) for q in by_seam[starts[s_idx]:starts[s_idx + 1]] if length[q] > 0]
-        if not sides:
+        if not sides or length[sides[0]] < tabs.min_length + SIZE_SLACK:   # no tab within bounds fits
             tabless.append(seam)
             continue
         sides.sort(key=lambda q: not prefer[q])
@@ -267,14 +309,15 @@ def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_poi
             box = (*poly.min(0), *poly.max(0))
             cand = poly.tolist()
             if _fits(cand, box, t, int(sf[q]), obstacles, eps):
-                obstacles.add(t, cand, box, -1)
-                out.append(LocalTab(seam, int(roles.seam_edge[s_idx]), int(sf[q]), int(sk[q]), t, poly))
+                tab = LocalTab(seam, int(roles.seam_edge[s_idx]), int(sf[q]), int(sk[q]), t, poly)
+                obstacles.add_tab(tab, cand, box)
+                out.append(tab)
                 done = True
                 break
         if not done:
             tabless.append(seam)
     out.sort(key=lambda t: t.seam)
-    return out, sorted(tabless)
+    return out, sorted(tabless), obstacles
 
 
 class _Obstacles:
@@ -286,6 +329,14 @@ class _Obstacles:
         self.lists: list[list] = []
         self.boxes: list[tuple] = []
         self.face: list[int] = []
+        #: grid slot -> the tab there
+        self.tab_at: dict[int, LocalTab] = {}
+
+    def add_tab(self, tab: LocalTab, poly: list | None = None, box: tuple | None = None) -> None:
+        """Add a placed tab (its polygon as a list and its box, if the caller has them)."""
+        self.tab_at[len(self.lists)] = tab
+        self.add(tab.template, tab.polygon.tolist() if poly is None else poly,
+                 (*tab.polygon.min(0), *tab.polygon.max(0)) if box is None else box, -1)
 
     def add(self, t: int, poly: list, box: tuple, face: int) -> None:
         k = len(self.lists)
@@ -304,14 +355,26 @@ class _Obstacles:
                 yield k
 
 
-def _face_obstacles(mesh: Mesh, face_template: np.ndarray, face_points: np.ndarray, tabs: TabsProfile
-                    ) -> _Obstacles:
-    """Every face with area, on its template's grid (cells about a tab or an edge wide)."""
+def _face_obstacles(mesh: Mesh, face_template: np.ndarray, face_points: np.ndarray, tabs: TabsProfile,
+                    templates: np.ndarray | None = None) -> _Obstacles:
+    """Every face with area, on its template's grid (cells about a tab or an edge wide); only
+    the faces of `templates` ((t,) bool, by template) if given."""
     obstacles = _Obstacles(max(tabs.width, float(np.median(mesh.edge_length)) if len(mesh.edge_length) else 1.0))
     lo, hi = face_points.min(axis=1), face_points.max(axis=1)
-    for f in np.nonzero(mesh.area > 0)[0].tolist():
+    keep = mesh.area > 0
+    if templates is not None:
+        keep &= templates[face_template]
+    for f in np.nonzero(keep)[0].tolist():
         obstacles.add(int(face_template[f]), face_points[f].tolist(), (*lo[f], *hi[f]), f)
     return obstacles
+
+
+def _templates_of(roles: EdgeRoles, face_template: np.ndarray, seams) -> np.ndarray:
+    """(t,) bool: the templates with a side on one of `seams` (ids)."""
+    on = np.isin(roles.side_seam, np.asarray(seams, dtype=np.int64))
+    out = np.zeros(int(face_template.max()) + 1 if len(face_template) else 0, bool)
+    out[face_template[roles.side_face[on]]] = True
+    return out
 
 
 def _side_frames(roles: EdgeRoles, face_points: np.ndarray):
@@ -400,8 +463,8 @@ MAX_RESHAPES = 8
 
 
 def free_tabless(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
-                 tabs: TabsProfile, eps: float, placed: list[LocalTab], tabless: list[int]
-                 ) -> tuple[list[LocalTab], list[int]]:
+                 tabs: TabsProfile, eps: float, placed: list[LocalTab], tabless: list[int],
+                 grid: _Obstacles | None = None) -> tuple[list[LocalTab], list[int]]:
     """Give tab-less seams a tab by making room among the tabs already placed.
 
     :func:`place_tabs` is greedy, longest seam first, so a short seam often finds its room
@@ -413,6 +476,7 @@ def free_tabless(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
 
     face_template : (f,) int64 ; face_points : (f, 3, 2) float64 mm, each template in its frame
     placed, tabless : what :func:`place_tabs` returned. Returns (tabs sorted by seam, tab-less ids).
+    grid : the grid :func:`place_tabs` tested against, reused (it is changed)
     """
     if not tabs.enabled or not tabless:
         return placed, tabless
@@ -420,7 +484,8 @@ def free_tabless(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
     todo = [s for s in tabless if seam_len[s - 1] >= tabs.min_length + SIZE_SLACK]
     if not todo:
         return placed, tabless
-    room = _Room(mesh, roles, face_template, face_points, tabs, eps, placed)
+    room = _Room(mesh, roles, face_template, face_points, tabs, eps, placed,
+                 _templates_of(roles, face_template, todo), grid)
     freed = set()
     for seam in sorted(todo, key=lambda s: -seam_len[s - 1]):
         if room.rescue(seam):
@@ -433,26 +498,30 @@ def free_tabless(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
 class _Room:
     """Faces and tabs in one grid where tabs can be taken out again (see :func:`free_tabless`)."""
 
-    def __init__(self, mesh, roles, face_template, face_points, tabs, eps, placed):
+    def __init__(self, mesh, roles, face_template, face_points, tabs, eps, placed, where, grid=None):
         self.tabs, self.eps, self.roles, self.ft = tabs, eps, roles, face_template
-        self.grid = _face_obstacles(mesh, face_template, face_points, tabs)
         self.a, self.b, self.length, self.nrm = _side_frames(roles, face_points)
         self.sides: dict[int, list[int]] = {}
         for q, s in enumerate(roles.side_seam.tolist()):
             if self.length[q] > 0:
                 self.sides.setdefault(s, []).append(q)
         self.dead: set[int] = set()
-        self.tab_at: dict[int, LocalTab] = {}          # grid slot -> tab
-        for t in placed:
-            self._put(t)
+        if grid is None:
+            # only the templates of the seams to rescue: tabs in their way lie there, and so do theirs
+            grid = _face_obstacles(mesh, face_template, face_points, tabs, where)
+            for t in placed:
+                if where[t.template]:
+                    grid.add_tab(t)
+        self.grid = grid
+        self.tab_at = grid.tab_at                       # grid slot -> tab
+        inside = {id(t) for t in self.tab_at.values()}
+        self.outside = [t for t in placed if id(t) not in inside]
 
     def _put(self, t: LocalTab) -> None:
-        poly = t.polygon.tolist()
-        self.tab_at[len(self.grid.lists)] = t
-        self.grid.add(t.template, poly, (*t.polygon.min(0), *t.polygon.max(0)), -1)
+        self.grid.add_tab(t)
 
     def live(self) -> list[LocalTab]:
-        return [t for k, t in self.tab_at.items() if k not in self.dead]
+        return self.outside + [t for k, t in self.tab_at.items() if k not in self.dead]
 
     def _hits(self, cand: list, box: tuple, template: int, face: int, skip: set[int]):
         """Grid slots `cand` (a tab on `face`) collides with, leaving out dead ones and `skip`."""
