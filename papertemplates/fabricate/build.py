@@ -139,25 +139,26 @@ MERGE_ROUNDS = 3
 MOVE_ROUNDS = 3
 
 
-def _blocked_slits(roles: EdgeRoles, ft: np.ndarray, tabless: list[int]) -> list[tuple[int, int]]:
-    """(face, face) of each tab-less seam whose two sides lie on one template."""
-    if not tabless:
+def _seam_sides(roles: EdgeRoles, seams) -> list[tuple[int, list[tuple[int, int]]]]:
+    """(seam id, [(face, side), ...]) of each of `seams` (ids) that has a side, by id."""
+    if len(seams) == 0:
         return []
     want = np.zeros(len(roles.seam_edge) + 1, bool)
-    want[np.asarray(tabless)] = True
+    want[np.asarray(seams, dtype=np.int64)] = True
     sel = np.nonzero(want[roles.side_seam])[0]
     sel = sel[np.argsort(roles.side_seam[sel], kind="stable")]
-    sid = roles.side_seam[sel]
+    sides: dict[int, list[tuple[int, int]]] = {}
+    for q in sel.tolist():
+        sides.setdefault(int(roles.side_seam[q]), []).append((int(roles.side_face[q]), int(roles.side_k[q])))
+    return list(sides.items())
+
+
+def _blocked_slits(roles: EdgeRoles, ft: np.ndarray, tabless: list[int]) -> list[tuple[int, int]]:
+    """(face, face) of each tab-less seam whose two sides lie on one template."""
     out = []
-    i = 0
-    while i < len(sel):
-        j = i
-        while j < len(sel) and sid[j] == sid[i]:
-            j += 1
-        faces = roles.side_face[sel[i:j]]
-        if len(faces) == 2 and ft[faces[0]] == ft[faces[1]]:
-            out.append((int(faces[0]), int(faces[1])))
-        i = j
+    for _, sides in _seam_sides(roles, tabless):
+        if len(sides) == 2 and ft[sides[0][0]] == ft[sides[1][0]]:
+            out.append((sides[0][0], sides[1][0]))
     return out
 
 
@@ -439,18 +440,8 @@ def _move_for_tabs(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Pro
 
 def _tabless_sides(mm: Mesh, tabbed: TabbedTemplates) -> list[tuple[int, int, int, int]]:
     """(face, side, face, side) of each tab-less seam with two faces, longest seam first."""
-    roles = tabbed.roles
-    if not tabbed.tabless:
-        return []
-    want = np.zeros(len(roles.seam_edge) + 1, bool)
-    want[np.asarray(tabbed.tabless, dtype=np.int64)] = True
-    sel = np.nonzero(want[roles.side_seam])[0]
-    sel = sel[np.argsort(roles.side_seam[sel], kind="stable")]
-    sides: dict[int, list[tuple[int, int]]] = {}
-    for q in sel.tolist():
-        sides.setdefault(int(roles.side_seam[q]), []).append((int(roles.side_face[q]), int(roles.side_k[q])))
-    pairs = [(sid, s) for sid, s in sides.items() if len(s) == 2]
-    length = mm.edge_length[roles.seam_edge]
+    pairs = [(sid, s) for sid, s in _seam_sides(tabbed.roles, tabbed.tabless) if len(s) == 2]
+    length = mm.edge_length[tabbed.roles.seam_edge]
     pairs.sort(key=lambda x: -float(length[x[0] - 1]))
     return [(a, ka, b, kb) for _, ((a, ka), (b, kb)) in pairs]
 
