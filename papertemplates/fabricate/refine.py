@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import convex_apart, find_fit_angle
+from ..geometry import convex_apart, convex_hull, find_fit_angle
 from ..unfold.net import Template
 
 
@@ -242,6 +242,7 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
     for i, t in enumerate(templates):
         owner[t.faces] = i
     pieces: list[Template | None] = list(templates)
+    shapes = _Shapes(pieces)
     joins: list[Join] = []
     nb, nbs = mesh.neighbor, mesh.neighbor_side
     for i in range(len(pieces)):
@@ -270,15 +271,16 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
             host = pieces[ti]
             if host is None:
                 continue
-            gpos = int(np.nonzero(host.faces == g)[0][0])
+            lo, hi, hull, at = shapes.of(ti)
+            gpos = at[g]
             # f's vertex k is g's vertex j+1, f's vertex k+1 is g's vertex j
             rot, off = _rigid(small.points[p, k], small.points[p, (k + 1) % 3],
                               host.points[gpos, (j + 1) % 3], host.points[gpos, j])
             moved = small.points @ rot.T + off                                 # (m, 3, 2)
-            if not _apart(moved, host.points, eps):
+            if not _apart(moved, host.points, eps, lo, hi):
                 continue
-            allpts = np.concatenate([host.points.reshape(-1, 2), moved.reshape(-1, 2)])
-            if find_fit_angle(allpts, sheet.width, sheet.height) is None:
+            # whether points fit a rectangle turned any way depends on their hull alone
+            if find_fit_angle(np.concatenate([hull, moved.reshape(-1, 2)]), sheet.width, sheet.height) is None:
                 continue
             # the small template's tree, re-rooted at face p, hangs from the host's face g
             order, parent = _reroot(small.parent, p)
@@ -289,17 +291,41 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
                                   np.concatenate([host.parent, new_parent]), host.sheet, host.rotation)
             owner[small.faces] = ti
             pieces[i] = None
+            shapes.forget(ti)
             joins.append(Join(seed, int(small.faces[p]), k))
             break
     out = [t for t in pieces if t is not None]
     return [Template(t.faces, t.points, t.parent, k, t.rotation) for k, t in enumerate(out)], joins
 
 
-def _apart(a: np.ndarray, b: np.ndarray, eps: float) -> bool:
+class _Shapes:
+    """Per template (by index into a list that changes): its faces' boxes (n, 2) twice, its hull
+    (h, 2) and each face's position, computed when first asked until the template changes."""
+
+    def __init__(self, pieces: list):
+        self.pieces = pieces
+        self.cache: dict[int, tuple] = {}
+
+    def of(self, ti: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[int, int]]:
+        got = self.cache.get(ti)
+        if got is None:
+            t = self.pieces[ti]
+            got = (t.points.min(axis=1), t.points.max(axis=1), convex_hull(t.points.reshape(-1, 2)),
+                   {f: q for q, f in enumerate(t.faces.tolist())})
+            self.cache[ti] = got
+        return got
+
+    def forget(self, ti: int) -> None:
+        self.cache.pop(ti, None)
+
+
+def _apart(a: np.ndarray, b: np.ndarray, eps: float, blo: np.ndarray | None = None,
+           bhi: np.ndarray | None = None) -> bool:
     """Whether no triangle of a (m, 3, 2) overlaps one of b (n, 3, 2): the separating-axis test on
-    the pairs whose bounding boxes meet."""
+    the pairs whose bounding boxes meet (b's boxes (n, 2) given if known)."""
     alo, ahi = a.min(axis=1), a.max(axis=1)
-    blo, bhi = b.min(axis=1), b.max(axis=1)
+    if blo is None or bhi is None:
+        blo, bhi = b.min(axis=1), b.max(axis=1)
     meet = ((alo[:, None, :] < bhi[None, :, :] - eps) & (ahi[:, None, :] > blo[None, :, :] + eps)).all(axis=2)
     i, j = np.nonzero(meet)
     return bool(convex_apart(a[i], b[j], eps).all()) if len(i) else True
