@@ -771,6 +771,140 @@ def _decimate(vertices, faces, target: int, agg: float, stretch: float, lock_bor
     return v, f
 
 
+# --- relaxation -----------------------------------------------------------------
+
+#: :func:`relax`: rounds of moves, and the share of the way to its ring's centre a vertex moves in one
+RELAX_ROUNDS = 4
+RELAX_STEP = 0.5
+#: points of the original :func:`relax` measures each round with
+_RELAX_SAMPLES = 4000
+
+
+def _vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Area-weighted unit normals (v, 3) of `vertices` (v, 3) over `faces` (f, 3)."""
+    tri = vertices[faces]
+    fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    vn = np.zeros_like(vertices)
+    for k in range(3):
+        np.add.at(vn, faces[:, k], fn)
+    ln = np.linalg.norm(vn, axis=1, keepdims=True)
+    return np.divide(vn, ln, out=np.zeros_like(vn), where=ln > 0)
+
+
+def _nearest_on(reference: Reference, points: np.ndarray, k: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Nearest points (p, 3) on the original surface to `points` (p, 3), and their distances (p,)
+    (the exact nearest among the faces of the `k` nearest dense samples)."""
+    from trimesh.triangles import closest_point
+
+    k = min(k, reference.tree.n)
+    _, idx = reference.tree.query(points, k=k)
+    cand = reference.dense_face[np.asarray(idx).reshape(len(points), k)]
+    q = np.repeat(points, k, axis=0)
+    cp = closest_point(reference.triangles[cand.reshape(-1)], q).reshape(len(points), k, 3)
+    d = np.linalg.norm(cp - points[:, None], axis=2)
+    j = d.argmin(axis=1)
+    rows = np.arange(len(points))
+    return cp[rows, j], d[rows, j]
+
+
+#: barycentric points per face where :func:`_face_errors` measures (the centre, towards each
+#: corner, and each side's middle): the same points on a face before and after a move,
+#: so a move is judged by what it changed, not by which random points were drawn
+_BARY = np.array([[1, 1, 1], [4, 1, 1], [1, 4, 1], [1, 1, 4], [1, 1, 0], [0, 1, 1], [1, 0, 1]],
+                 dtype=np.float64)
+_BARY /= _BARY.sum(axis=1, keepdims=True)
+
+
+def _face_errors(reference: Reference, here: np.ndarray, vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Largest distance (f,) between each face of `faces` over `vertices` and the original: of its
+    points :data:`_BARY` to the original, and of the original's points `here` (p, 3) that lie
+    nearest to it (among the faces of their 4 nearest such points)."""
+    from scipy.spatial import cKDTree
+    from trimesh.triangles import closest_point
+
+    tri = vertices[faces]
+    pts = np.einsum("bk,fkd->fbd", _BARY, tri).reshape(-1, 3)
+    pts_face = np.repeat(np.arange(len(faces)), len(_BARY))
+    k = 4
+    _, idx = cKDTree(pts).query(here, k=k)
+    cand = pts_face[idx]                                             # (p, k)
+    q = np.repeat(here, k, axis=0)
+    d = np.linalg.norm(closest_point(tri[cand.reshape(-1)], q) - q, axis=1).reshape(-1, k)
+    j = d.argmin(axis=1)
+    out = np.zeros(len(faces))
+    np.maximum.at(out, cand[np.arange(len(here)), j], d[np.arange(len(here)), j])
+    _, dist = _nearest_on(reference, pts, k=4)
+    np.maximum.at(out, pts_face, dist)
+    return out
+
+
+def relax(vertices: np.ndarray, faces: np.ndarray, reference: Reference, budget: float,
+          rounds: int = RELAX_ROUNDS, step: float = RELAX_STEP) -> np.ndarray:
+    """Vertices (v, 3) moved over the surface so the triangles grow rounder (labels need room),
+    while the shape stays within `budget` (mesh units) of the original.
+
+    Each round every vertex not on an open border moves `step` of the way towards the
+    area-weighted centre of its faces, along its tangent plane; it is then put back at the
+    same height over the original it had (the decimator's placement off the surface halves
+    its error; dropping that would cost it). A move is undone where it turns a face over
+    (normal more than 60 degrees from the one it started with) or takes a face further than
+    `budget` from the original and further than it was: the faces at thin features, which
+    the decimator made small to keep the shape, stay as they are. Faces and their order are
+    not changed, so the topology is the input's.
+
+    vertices : (v, 3) float64; faces : (f, 3) int64; reference : :meth:`Reference.of` the original
+    """
+    v = np.array(vertices, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    rng = np.random.default_rng(2)
+    n = len(reference.points)
+    here = reference.points[rng.choice(n, min(_RELAX_SAMPLES, n), replace=False)]
+    start = _unit_normals(v[faces])
+    border = np.zeros(len(v), bool)
+    loops = border_loops(faces, len(v))
+    for loop in loops or []:
+        border[loop] = True
+    if loops is None:
+        return v                                          # a border that is not simple loops: leave it
+    err = _face_errors(reference, here, v, faces)
+    area = np.zeros(len(v))
+    for _ in range(rounds):
+        tri = v[faces]
+        fa = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+        centre = np.zeros_like(v)
+        area[:] = 0.0
+        for k in range(3):
+            np.add.at(centre, faces[:, k], fa[:, None] * tri.mean(axis=1))
+            np.add.at(area, faces[:, k], fa)
+        normal = _vertex_normals(v, faces)
+        move = np.divide(centre, area[:, None], out=v.copy(), where=area[:, None] > 0) - v
+        move -= np.einsum("ij,ij->i", move, normal)[:, None] * normal
+        move[border] = 0.0
+        near, _ = _nearest_on(reference, v)
+        height = np.einsum("ij,ij->i", v - near, normal)
+        moved_near, _ = _nearest_on(reference, v + step * move)
+        proposal = moved_near + height[:, None] * normal
+        proposal[border] = v[border]
+        keep = np.linalg.norm(move, axis=1) > 0
+        while keep.any():
+            # undoing a move changes the faces around that vertex too: until none is too far
+            trial = np.where(keep[:, None], proposal, v)
+            new_err = _face_errors(reference, here, trial, faces)
+            turned = np.einsum("ij,ij->i", _unit_normals(trial[faces]), start) < 0.5
+            bad = ((new_err > budget) & (new_err > err)) | turned
+            # a face none of whose corners moved may still look further (a point of the original
+            # now nearest it rather than a moved neighbour): only its moved corners can be undone
+            undo = faces[bad].reshape(-1)
+            undo = undo[keep[undo]]
+            if not len(undo):
+                break
+            keep[undo] = False
+        if not keep.any():
+            break
+        v, err = trial, new_err
+    return v
+
+
 # --- shape error --------------------------------------------------------------
 
 def _sample(vertices: np.ndarray, faces: np.ndarray, count: int, rng) -> tuple[np.ndarray, np.ndarray]:

@@ -315,7 +315,7 @@ def run(args: argparse.Namespace) -> int:
     from ..atomic import check_output_folder, stale_pattern, write_set
     from ..config import load_profile
     from ..fabricate.build import fabricate
-    from ..fabricate.faces import KEPT_SHARE, advice
+    from ..fabricate.faces import advice
     from ..mesh import load_mesh
     from .progress import Stages
 
@@ -363,8 +363,7 @@ def run(args: argparse.Namespace) -> int:
     if simplified is not None:
         s = simplified.simplified
         e = s.error
-        how = (f"auto: the most faces with room for {100 * KEPT_SHARE:g} % of their corner labels"
-               if s.requested == "auto" else f"{s.requested}")
+        how = f"auto: {s.choice.describe()}" if s.choice is not None else f"{s.requested}"
         print(f"  simplified       {s.simplification.original_faces} -> {mesh.n_faces} faces (model.faces {how}), "
               f"{s.simplification.topology.describe()}{_holes_text(s)}")
         print(f"  shape error      max {e.max:.2f} mm ({s.percent(e.max):.2f} % of the {s.extent_name}), "

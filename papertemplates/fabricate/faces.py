@@ -29,12 +29,13 @@ import numpy as np
 
 from ..config.profile import Profile
 from ..errors import ConfigError, MeshError
-from ..mesh import Mesh
+from ..mesh import Mesh, mesh_from_arrays
 from ..simplify import (
     ATTEMPTS,
     PRE_REDUCE,
     Reference,
     ShapeError,
+    relax,
     Simplification,
     close_holes,
     shape_error,
@@ -71,6 +72,15 @@ SHAPE_AIM = 1.0
 #: distance, the mean 0.3 % higher: fewer candidates can only over-report)
 ERROR_SAMPLES = 60_000
 ERROR_NEIGHBOURS = 4
+#: the error auto's second rule compares with :data:`SHAPE_AIM`: points sampled on the original
+#: (besides its vertices), and of those and the vertices, points measured per surface (a fifth of
+#: the reported error's: within 0.1 point of it on the shared meshes, in 0.2 s on the 69k bunny)
+MEASURE_SAMPLES = ERROR_SAMPLES // 3
+MEASURE_POINTS = 12_000
+#: auto's second rule relaxes a count's faces within the larger of :data:`SHAPE_AIM` % and this share
+#: of the count's own largest distance: faces far from the largest may move nearer to it, the
+#: largest does not grow (a budget of the whole largest distance let it grow by the measure's noise)
+RELAX_SHARE = 0.9
 
 
 @dataclass(frozen=True)
@@ -82,16 +92,38 @@ class Progress:
     eta: float | None = None
 
 
+#: which rule of ``model.faces: auto`` gave the count (:class:`FaceChoice`.rule)
+LABELS, SHAPE, NEAREST = "labels", "shape", "nearest"
+
+
 @dataclass(frozen=True)
 class FaceChoice:
     """How ``model.faces: auto`` chose.
 
     faces : the count chosen
     tried : face counts simplified and tested
+    rule : LABELS: the most faces holding :data:`KEPT_SHARE` of their corner labels, as decimated;
+      SHAPE: the fewest faces keeping the shape within :data:`SHAPE_AIM` % whose faces, relaxed
+      (:func:`~papertemplates.simplify.relax`), hold that share; NEAREST: of the counts whose relaxed
+      faces hold it, the nearest the original (none keeps the shape within the aim)
+    labels_count : the count the LABELS rule gave
+    relaxed : whether the mesh chosen is that count's decimation relaxed
     """
 
     faces: int
     tried: int
+    rule: str = LABELS
+    labels_count: int = 0
+    relaxed: bool = False
+
+    def describe(self) -> str:
+        """What the count is, for fab's summary."""
+        room = f"room for {100 * KEPT_SHARE:g} % of their corner labels"
+        if self.rule == SHAPE:
+            return f"the fewest faces keeping the shape within {SHAPE_AIM:g} % with {room}"
+        if self.rule == NEAREST:
+            return f"of the counts whose faces have {room}, the nearest the original"
+        return f"the most faces with {room}"
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,7 +176,6 @@ def _mm(mesh: Mesh, profile: Profile) -> Mesh:
 #: beside its corners. (Asking every face to hold all three, or 99 % of them, lets a few small
 #: faces at a feature stop the search: the dinosaur stopped at 87 faces, 37 % of its height off.)
 KEPT_SHARE = 0.98
-
 #: label ranks of a simplification: whether its faces hold their corner labels (see .fit)
 _NONE, _CORNERS = 0, 1
 
@@ -163,11 +194,16 @@ class _Candidates:
     def __init__(self, mesh: Mesh, profile: Profile, progress=None, total: int = 1):
         self.mesh, self.profile, self.progress = mesh, profile, progress
         self.reference = Reference.of(mesh, samples=2500)
+        # the largest distance decides auto's second rule: measured on more points than the attempts
+        self.measure = Reference.of(mesh, samples=MEASURE_SAMPLES, seed=3)
         self.base = mesh
         if mesh.n_faces > PRE_REDUCE:
             # one plain reduction: at this many faces the settings barely differ
             self.base = simplify(mesh, PRE_REDUCE, self.reference, attempts=ATTEMPTS[4:5]).mesh
+        # by count: as decimated (auto's first rule), and relaxed (its second)
         self.simplified: dict[int, Simplification | None] = {}
+        self.relaxed: dict[int, Simplification | None] = {}
+        self.errors: dict[tuple[bool, int], float] = {}
         self.steps, self.total, self.t0 = 0, total, time.monotonic()
 
     def _step(self) -> None:
@@ -178,19 +214,40 @@ class _Candidates:
             self.progress(Progress(self.steps, self.total, elapsed / self.steps * (self.total - self.steps)))
 
     def rank(self, mesh: Mesh) -> int:
-        """_CORNERS when the faces of `mesh` place :data:`KEPT_SHARE` of their corner labels, else _NONE.
+        """_CORNERS when the faces of `mesh` place :data:`KEPT_SHARE` of their corner labels, else _NONE."""
+        return _CORNERS if self.share(mesh) >= KEPT_SHARE else _NONE
 
-        (Levels with seam ids were ranked too, to choose among decimations; with the search
-        taking the nearest decimation that passes, they no longer decide anything.)"""
+    def share(self, mesh: Mesh) -> float:
+        """Share of their corner labels the faces of `mesh` place, each laid flat on its own at the
+        model's size (faces touching a hole's rim not counted)."""
         mm = _mm(mesh, self.profile)
         judged = np.nonzero(~rim_faces(mm))[0]
         # at the smallest size only: where the placer drops labels it tries that size again, so what
         # fits at it is what a face keeps, and one size is a fifth of the options
         cfg = replace(self.profile.labels, size=self.profile.labels.min_size)
         if not len(judged) or not cfg.vertex:
-            return _CORNERS
+            return 1.0
         corners, _ = labels_kept(mm, cfg, judged, seams=CORNERS, corners=corner_options(mm, cfg, judged))
-        return _CORNERS if corners.sum() >= KEPT_SHARE * 3 * len(judged) else _NONE
+        return float(corners.sum()) / (3 * len(judged))
+
+    def error_percent(self, n: int, relaxed: bool = False) -> float:
+        """Largest distance of count `n`'s simplification (relaxed or not) from the original (the
+        quick measure of :func:`_finer`), in % of the model's height (or size); inf when `n` did
+        not simplify."""
+        if (relaxed, n) not in self.errors:
+            s = self.get_relaxed(n) if relaxed else self.get(n)
+            if s is None:
+                self.errors[relaxed, n] = math.inf
+            else:
+                factor, extent = self._scale(s.mesh)
+                e = self.measure.error(s.mesh.vertices, s.mesh.faces, samples=MEASURE_POINTS, k=ERROR_NEIGHBOURS)
+                self.errors[relaxed, n] = 100.0 * e.max * factor / extent if extent > 0 else 0.0
+        return self.errors[relaxed, n]
+
+    def _scale(self, mesh: Mesh) -> tuple[float, float]:
+        """mm per mesh unit at the model's size, and the extent (mm) the percentages refer to."""
+        factor = model_scale(mesh, self.profile.model, self.profile.source)
+        return factor, _extent(scaled_mesh(mesh, factor), self.profile)[0]
 
     def get(self, n: int) -> Simplification | None:
         if n not in self.simplified:
@@ -205,9 +262,42 @@ class _Candidates:
                 self.simplified[n] = None            # this count cannot keep the topology: not a candidate
         return self.simplified[n]
 
+    def get_relaxed(self, n: int) -> Simplification | None:
+        """Count `n`'s simplification relaxed (:func:`~papertemplates.simplify.relax`) within the
+        larger of :data:`SHAPE_AIM` % and its own largest distance, and ranked again."""
+        if n not in self.relaxed:
+            s = self.get(n)
+            if s is not None:
+                s = relaxed(s, self.measure, self.budget(s.mesh, RELAX_SHARE * self.error_percent(n)), self.rank)
+            self.relaxed[n] = s
+        return self.relaxed[n]
+
+    def budget(self, mesh: Mesh, percent: float) -> float:
+        """Mesh units of the larger of :data:`SHAPE_AIM` % and `percent` % of the model's extent."""
+        factor, extent = self._scale(mesh)
+        return max(SHAPE_AIM, percent) / 100.0 * extent / factor
+
     def fits(self, n: int) -> bool:
         s = self.get(n)
         return s is not None and s.rank is not None and s.rank >= _CORNERS
+
+    def fits_relaxed(self, n: int) -> bool:
+        s = self.get_relaxed(n)
+        return s is not None and s.rank is not None and s.rank >= _CORNERS
+
+    def near(self, n: int) -> bool:
+        return self.fits_relaxed(n) and self.error_percent(n, True) <= SHAPE_AIM
+
+
+def relaxed(s: Simplification, reference: Reference, budget: float, rank=None) -> Simplification:
+    """`s` with its vertices relaxed (:func:`~papertemplates.simplify.relax`, within `budget` mesh
+    units of `reference`), ranked by `rank`; `s` itself when relaxing changed its topology (two
+    vertices moved onto one point would be merged)."""
+    v = relax(s.mesh.vertices, s.mesh.faces, reference, budget)
+    mesh = mesh_from_arrays(v, s.mesh.faces, name=s.mesh.name)
+    if mesh.n_faces != s.mesh.n_faces or topology(mesh.faces, len(mesh.vertices)) != s.topology:
+        return s
+    return replace(s, mesh=mesh, rank=rank(mesh) if rank is not None else s.rank)
 
 
 def _largest(test, lo: int, hi: int) -> int:
@@ -220,6 +310,18 @@ def _largest(test, lo: int, hi: int) -> int:
         else:
             hi = mid
     return lo
+
+
+def _smallest(test, lo: int, hi: int) -> int:
+    """The smallest count found between `lo` (fails) and `hi` (passes), halving on a log scale."""
+    while hi - lo > max(2, PRECISION * lo):
+        mid = round(math.sqrt(lo * hi))
+        mid = min(max(mid, lo + 1), hi - 1)
+        if test(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
 
 
 def _search(test, floor: int, top: int, start: int | None = None) -> int | None:
@@ -265,9 +367,33 @@ def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoic
     chosen = _search(cand.fits, floor, n, start)
     if chosen is None:
         raise ConfigError(_too_small(mesh, profile, cand, floor))
+    choice = _nearer(cand, chosen, n)
     if progress is not None:
         progress(Progress(cand.steps, cand.steps, 0.0))
-    return FaceChoice(chosen, cand.steps), cand
+    return choice, cand
+
+
+def _nearer(cand: _Candidates, chosen: int, top: int) -> FaceChoice:
+    """Auto's second rule: relaxed (:func:`~papertemplates.simplify.relax`), faces hold more labels,
+    so more of them may be taken where `chosen` (the most faces holding :data:`KEPT_SHARE` of their
+    corner labels as decimated) leaves the shape more than :data:`SHAPE_AIM` % off.
+
+    The counts from `chosen` up whose relaxed faces hold :data:`KEPT_SHARE` are searched; of every
+    count made that holds it (relaxed or as decimated), the fewest faces keeping the shape within
+    the aim are taken, else the nearest the original. The largest distance falls about as 1/faces
+    but not strictly (a decimation may cut a thin feature at one count and keep it at the next),
+    hence the nearest, not the largest."""
+    if cand.error_percent(chosen) > SHAPE_AIM:
+        _search(cand.fits_relaxed, chosen, top, start=chosen)
+    # (largest distance, faces, relaxed) of every count made whose faces hold the labels
+    made = [(cand.error_percent(k), k, False) for k in cand.simplified if cand.fits(k)]
+    made += [(cand.error_percent(k, True), k, True) for k in cand.relaxed if cand.fits_relaxed(k)]
+    within = sorted((k, e, r) for e, k, r in made if e <= SHAPE_AIM)
+    if within:
+        k, _, r = within[0]
+        return FaceChoice(k, cand.steps, SHAPE, chosen, r)
+    e, k, r = min(made)
+    return FaceChoice(k, cand.steps, LABELS if (k, r) == (chosen, False) else NEAREST, chosen, r)
 
 
 #: the search starts at the count of equilateral faces that hold their labels
@@ -336,7 +462,7 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
     closed = holes.mesh
     if want == "auto":
         choice, cand = choose_faces(closed, profile, progress)
-        simp = cand.get(choice.faces)
+        simp = cand.get_relaxed(choice.faces) if choice.relaxed else cand.get(choice.faces)
     else:
         want = int(want)                    # the profile reader allows a count or 'auto' only
         try:
@@ -367,7 +493,7 @@ def _finer(cand: _Candidates, chosen: int, factor: float, out: Simplified) -> in
     none is, the largest count made scaled by its error over the aim (quadric decimation's error
     falls about as the inverse of the face count). None when no count above `chosen` was made."""
     last = None
-    made = sorted((k, s) for k, s in cand.simplified.items() if s is not None and k > chosen)
+    made = sorted((k, s) for k, s in {**cand.simplified, **cand.relaxed}.items() if s is not None and k > chosen)
     for n, s in made:
         e = cand.reference.error(s.mesh.vertices, s.mesh.faces, samples=ERROR_SAMPLES // 10).scaled(factor)
         if out.percent(e.max) <= SHAPE_AIM:
