@@ -1,6 +1,7 @@
 """The whole ``fab --faces`` command on the shared meshes (prints numbers, asserts nothing).
 
     python benchmarks/bench_simplify.py [--height 200mm] [--faces auto] [--profile a4-print] [MESH ...]
+    python benchmarks/bench_simplify.py --sweep 150,200,300,450,600,900 [MESH ...]
 
 For each mesh: the whole command as a user runs it (load, simplify, unfold, tabs, labels,
 layout, writing the PDF, the SVGs, the JSON and NAME-simplified.obj into a temporary
@@ -10,6 +11,15 @@ height), vertex labels and seam-id copies kept, templates, sheets, and the secon
 then, where Blender and /work/shared/tools/epm_run.py are there, how many islands Blender's
 Export Paper Model makes of the same NAME-simplified.obj on the same printable area (EPM's
 islands have no tabs; ours fit the area with theirs).
+
+With ``--sweep``: for each face count, the library's steps instead of the command (holes
+closed, :func:`papertemplates.simplify.simplify`, then the same mesh relaxed by
+:func:`papertemplates.simplify.relax` within 1 % of the height or 0.9 of its own largest
+distance, as auto's second rule does): the shape error (60 000 points a surface), the share of
+corner labels the faces place laid flat on their own (what auto counts), and a fabrication with
+``unfold.strategy=1`` (the paper's algorithm, seconds instead of the optimizer's 30 s; it makes
+more templates, so more seam ids in faces and fewer vertex labels than fab's optimizer): vertex
+labels and seam-id copies kept.
 """
 
 from __future__ import annotations
@@ -47,13 +57,57 @@ def epm_islands(obj: Path, width: float, height: float) -> str:
     return str(json.loads(line[-1].split(" ", 1)[1])["islands"]) if line else "failed"
 
 
+def sweep(paths: list[Path], counts: list[int], profile_name: str, height: str) -> None:
+    """The --sweep table (see the module)."""
+    from dataclasses import replace
+
+    from papertemplates.config import load_profile
+    from papertemplates.fabricate.build import fabricate
+    from papertemplates.fabricate.faces import RELAX_SHARE, SHAPE_AIM, _extent, relaxed
+    from papertemplates.fabricate.fit import CORNERS, labels_kept
+    from papertemplates.fabricate.scale import model_scale, scaled_mesh
+    from papertemplates.mesh import load_mesh
+    from papertemplates.simplify import Reference, close_holes, simplify
+
+    prof = load_profile(profile_name, [f"model.height={height}", "unfold.strategy=1"])
+    cfg = replace(prof.labels, size=prof.labels.min_size)
+    print(f"profile {profile_name}, model.height={height}; fabrication with unfold.strategy=1")
+    print("| mesh | faces | mesh | shape error max / mean (% of height) | corner labels placed, faces flat "
+          "| vertex labels kept (strategy 1) | seam ids kept | s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for path in paths:
+        closed = close_holes(load_mesh(path)).mesh
+        measure = Reference.of(closed, samples=60_000)
+        for n in counts:
+            t0 = time.perf_counter()
+            s = simplify(closed, n, Reference.of(closed, samples=2500))
+            factor = model_scale(s.mesh, prof.model, prof.source)
+            extent, _ = _extent(scaled_mesh(s.mesh, factor), prof)
+            own = 100.0 * measure.error(s.mesh.vertices, s.mesh.faces, k=4).max * factor / extent
+            budget = max(SHAPE_AIM, RELAX_SHARE * own) / 100.0 * extent / factor
+            for tag, m in (("decimated", s.mesh), ("relaxed", relaxed(s, measure, budget).mesh)):
+                e = measure.error(m.vertices, m.faces, k=4).scaled(factor)
+                mm = scaled_mesh(m, factor)
+                corners, _ = labels_kept(mm, cfg, seams=CORNERS)
+                with contextlib.redirect_stdout(io.StringIO()):
+                    labels = fabricate(m, prof).stats.labels
+                print(f"| {path.stem} | {m.n_faces} | {tag} | {100 * e.max / extent:.2f} / {100 * e.mean / extent:.2f} "
+                      f"| {100 * corners.sum() / (3 * m.n_faces):.1f} % | {labels.vertex.kept_percent:.1f} % "
+                      f"| {labels.edge.kept_percent:.1f} % | {time.perf_counter() - t0:.1f} |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("meshes", nargs="*")
     ap.add_argument("--profile", default="a4-print")
     ap.add_argument("--height", default="200mm", help="model.height (default 200mm)")
     ap.add_argument("--faces", default="auto", help="--faces value (default auto)")
+    ap.add_argument("--sweep", help="face counts, comma-separated: the library table instead of fab")
     args = ap.parse_args()
+    if args.sweep:
+        paths = [Path(n) if Path(n).exists() else DATA / n for n in (args.meshes or MESHES[:2])]
+        sweep(paths, [int(c) for c in args.sweep.split(",")], args.profile, args.height)
+        return
     print(f"profile {args.profile}, model.height={args.height}, --faces {args.faces}")
     print("| mesh | faces | shape error max / mean (% of height) | vertex labels kept | seam ids kept "
           "| templates | EPM islands | sheets | whole fab s | check |")

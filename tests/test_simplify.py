@@ -18,7 +18,11 @@ from papertemplates.config import load_profile
 from papertemplates.errors import ConfigError, MeshError
 from papertemplates.fabricate.build import fabricate
 from papertemplates.fabricate.faces import (
+    KEPT_SHARE,
+    NEAREST,
+    SHAPE,
     _largest,
+    _nearer,
     _search,
     advice,
     dropped_count,
@@ -45,6 +49,7 @@ from papertemplates.simplify import (
     coarsen_boundary,
     flip_slivers,
     obj_bytes,
+    relax,
     shape_error,
     simplify,
     topology,
@@ -211,6 +216,58 @@ def test_flip_slivers_widens_flat_slivers_and_leaves_folds_alone():
     folded[[1, 3], 2] = 0.2
     assert np.array_equal(flip_slivers(folded, f, deviation=0.01), f)
     assert not np.array_equal(flip_slivers(folded, f, deviation=1.0), f)
+
+
+def _normals(v, f):
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
+def _corner_share(mesh, prof) -> float:
+    mm = scaled_mesh(mesh, model_scale(mesh, prof.model))
+    corners, _ = labels_kept(mm, replace(prof.labels, size=prof.labels.min_size), seams=CORNERS)
+    return corners.sum() / (3 * mesh.n_faces)
+
+
+def test_relax_rounds_the_faces_and_keeps_the_shape():
+    """The dinosaur decimated to 300 faces, relaxed within 0.9 of its largest distance (what auto's
+    second rule does): same faces, still closed and manifold, no face turned (each normal within 60
+    degrees of its own before), the largest distance at most 5 % larger (measured: 4 %), the thin
+    corners wider, and more corner labels fit at 200 mm (measured 90.1 % -> 93.1 %)."""
+    dino = shared("dino-mc5492")
+    prof = load_profile("a4-print", ["model.height=200mm"])
+    s = simplify(dino, 300)
+    measure = Reference.of(dino, samples=20_000)
+    before = measure.error(s.mesh.vertices, s.mesh.faces, k=4)
+    v = relax(s.mesh.vertices, s.mesh.faces, measure, 0.9 * before.max)
+    out = mesh_from_arrays(v, s.mesh.faces, name="dino")
+    assert np.array_equal(out.vertices[out.faces], v[s.mesh.faces])          # the same faces, moved
+    assert topology(out.faces, len(out.vertices)) == s.topology and s.topology.closed
+    assert (np.einsum("ij,ij->i", _normals(v, s.mesh.faces), _normals(s.mesh.vertices, s.mesh.faces)) >= 0.5).all()
+    after = measure.error(out.vertices, out.faces, k=4)
+    # moves are judged on 4000 points of the original and 7 per face: the largest may grow a little
+    assert after.max <= 1.05 * before.max and after.mean <= 1.5 * before.mean
+    assert np.abs(v - s.mesh.vertices).max() > 0.01 * _height(dino)      # it did move
+    from papertemplates.simplify import _min_angles
+    assert np.percentile(_min_angles(v[s.mesh.faces]), 5) > np.percentile(_min_angles(s.mesh.vertices[s.mesh.faces]), 5)
+    assert _corner_share(out, prof) >= _corner_share(s.mesh, prof) + 0.02
+
+
+def test_relax_leaves_a_rim_where_it_is_and_a_tight_budget_moves_little():
+    """An open mesh (the dinosaur at 300 faces with a hole cut): the rim's vertices do not move.
+    With a budget of 0 no face may go further from the original than it was."""
+    s = simplify(shared("dino-mc5492"), 300)
+    faces = s.mesh.faces[1:]                                        # a hole where the first face was
+    loops = border_loops(faces, len(s.mesh.vertices))
+    assert loops is not None and len(loops) == 1
+    measure = Reference.of(shared("dino-mc5492"), samples=20_000)
+    v = relax(s.mesh.vertices, faces, measure, 0.05 * _height(s.mesh))
+    rim = np.unique(np.concatenate(loops))
+    assert np.array_equal(v[rim], s.mesh.vertices[rim])
+    assert not np.array_equal(v, s.mesh.vertices)
+    before = measure.error(s.mesh.vertices, faces, k=4)
+    tight = relax(s.mesh.vertices, faces, measure, 0.0)
+    assert measure.error(tight, faces, k=4).max <= 1.05 * before.max
 
 
 def test_asking_for_too_few_or_too_many_faces_is_an_error():
@@ -392,7 +449,9 @@ def test_auto_on_the_closed_bunny_keeps_it_closed_unturned_and_near():
         return n / np.linalg.norm(n, axis=1, keepdims=True)
     agree = np.einsum("ij,ij->i", unit(m.vertices[m.faces]), unit(closed.vertices[closed.faces[near]]))
     assert (agree > 0).mean() >= 0.97, (agree <= 0).sum()
-    assert s.percent(s.error.mean) < 0.5 and s.percent(s.error.max) < 3.0
+    # the second rule (relaxed faces) took it from 450 faces, 1.97 % off, to 506-535, 1.58-1.65 %
+    assert s.choice is not None and s.choice.relaxed and m.n_faces > s.choice.labels_count
+    assert s.percent(s.error.mean) < 0.5 and s.percent(s.error.max) < 1.8
 
 
 def test_search_finds_the_largest_passing_count():
@@ -414,6 +473,64 @@ def test_search_finds_the_largest_passing_count():
     assert _search(threshold, 20, 5000, start=300) in range(723, 738)
     assert _search(lambda k: k <= 60, 20, 5000, start=300) in range(59, 61)
     assert _search(lambda k: False, 20, 300, start=100) is None
+
+
+class _FakeCandidates:
+    """What _nearer asks of the search's candidates. decimated: counts made by the first rule ->
+    (fits, % off); relaxed(n) -> (fits, % off) of count n relaxed."""
+
+    def __init__(self, decimated, relaxed):
+        self.simplified, self.relaxed_of = decimated, relaxed
+        self.relaxed = {}
+        self.steps = 0
+
+    def fits(self, n):
+        return n in self.simplified and self.simplified[n][0]
+
+    def fits_relaxed(self, n):
+        self.relaxed[n] = self.relaxed_of(n)
+        return self.relaxed[n][0]
+
+    def error_percent(self, n, relaxed=False):
+        return (self.relaxed_of(n) if relaxed else self.simplified[n])[1]
+
+    def near(self, n):
+        return self.fits_relaxed(n) and self.error_percent(n, True) <= 1.0
+
+
+def test_auto_second_rule_takes_the_fewest_within_the_aim_else_the_nearest():
+    decimated = {50: (True, 9.0), 100: (True, 5.0), 200: (False, 0.9)}
+    # relaxed, up to 150 faces hold the labels, the shape within 1 % from 130: the fewest within it
+    c = _nearer(_FakeCandidates(decimated, lambda n: (n <= 150, 130.0 / n)), 100, 1000)
+    assert c.rule == SHAPE and c.relaxed and c.labels_count == 100 and 130 <= c.faces <= 150, c
+    # none within the aim: the nearest of those that hold the labels, here the largest
+    c = _nearer(_FakeCandidates(decimated, lambda n: (n <= 150, 500.0 / n)), 100, 1000)
+    assert c.rule == NEAREST and c.relaxed and 140 <= c.faces <= 150, c
+    # ... not the largest when a count below it came nearer (a feature kept at one count only)
+    c = _nearer(_FakeCandidates(decimated, lambda n: (n <= 150, 2.0 if n == 126 else 4.0)), 100, 1000)
+    assert (c.faces, c.rule) == (126, NEAREST), c
+    # relaxing made nothing nearer: the first rule's count as decimated
+    c = _nearer(_FakeCandidates(decimated, lambda n: (n <= 150, 6.0)), 100, 1000)
+    assert (c.faces, c.rule, c.relaxed) == (100, "labels", False)
+    assert "98 %" in c.describe()
+    # the search reaches no further than RELAX_REACH times the first count
+    fake = _FakeCandidates(decimated, lambda n: (True, 500.0 / n))
+    _nearer(fake, 100, 1000)
+    assert max(fake.relaxed) <= 160
+
+
+def test_auto_on_the_dinosaur_keeps_its_foot():
+    """dino-mc5492 at 200 mm: the first rule alone (98 % of the corner labels as decimated) gave 102
+    faces and the foot cut short (11.5 % of the height off); the second rule takes a relaxed count
+    whose faces still hold 98 % (measured: 156-160 faces, 4.6 %). Closed, no face turned."""
+    dino = shared("dino-mc5492")
+    prof = load_profile("a4-print", ["model.height=200mm", "model.faces=auto"])
+    s = prepare(dino, prof)
+    m = s.mesh
+    assert s.choice is not None and s.choice.relaxed and s.choice.labels_count < m.n_faces
+    assert topology(m.faces, len(m.vertices)).closed and _signed_volume(m) > 0
+    assert s.percent(s.error.max) <= 5.0 and s.percent(s.error.mean) <= 0.8
+    assert _corner_share(m, prof) >= KEPT_SHARE
 
 
 # --- model.faces ------------------------------------------------------------------

@@ -81,6 +81,12 @@ MEASURE_POINTS = 12_000
 #: of the count's own largest distance: faces far from the largest may move nearer to it, the
 #: largest does not grow (a budget of the whole largest distance let it grow by the measure's noise)
 RELAX_SHARE = 0.9
+#: counts whose decimated faces place fewer than KEPT_SHARE less this of their corner labels are not
+#: relaxed (relaxing raised the share by 0.5-4 points on the 69k bunny and the dinosaur at 150-650 faces)
+RELAX_GAIN = 0.05
+#: the second rule searches counts up to this many times the first rule's, to this precision
+RELAX_REACH = 1.6
+RELAX_PRECISION = 0.06
 
 
 @dataclass(frozen=True)
@@ -267,6 +273,8 @@ class _Candidates:
         larger of :data:`SHAPE_AIM` % and its own largest distance, and ranked again."""
         if n not in self.relaxed:
             s = self.get(n)
+            if s is not None and s.rank != _CORNERS and self.share(s.mesh) < KEPT_SHARE - RELAX_GAIN:
+                s = None                             # too far below for relaxing to lift it: not made
             if s is not None:
                 s = relaxed(s, self.measure, self.budget(s.mesh, RELAX_SHARE * self.error_percent(n)), self.rank)
             self.relaxed[n] = s
@@ -300,9 +308,9 @@ def relaxed(s: Simplification, reference: Reference, budget: float, rank=None) -
     return replace(s, mesh=mesh, rank=rank(mesh) if rank is not None else s.rank)
 
 
-def _largest(test, lo: int, hi: int) -> int:
+def _largest(test, lo: int, hi: int, precision: float = PRECISION) -> int:
     """The largest count found between `lo` (passes) and `hi` (fails), halving on a log scale."""
-    while hi - lo > max(2, PRECISION * lo):
+    while hi - lo > max(2, precision * lo):
         mid = round(math.sqrt(lo * hi))
         mid = min(max(mid, lo + 1), hi - 1)
         if test(mid):
@@ -324,7 +332,7 @@ def _smallest(test, lo: int, hi: int) -> int:
     return hi
 
 
-def _search(test, floor: int, top: int, start: int | None = None) -> int | None:
+def _search(test, floor: int, top: int, start: int | None = None, precision: float = PRECISION) -> int | None:
     """The most faces in [floor, top] passing `test`, None when none does.
 
     Counts double from `start` (default `floor`; an estimate saves the counts far below the
@@ -348,10 +356,10 @@ def _search(test, floor: int, top: int, start: int | None = None) -> int | None:
             if last_ok is not None and (failed >= 2 or (estimated and k >= 2 * start)):
                 break
     if last_ok is None:
-        return _search(test, floor, start - 1) if start > floor else None
+        return _search(test, floor, start - 1, precision=precision) if start > floor else None
     if last_ok == len(grid) - 1:
         return grid[last_ok]
-    return _largest(test, grid[last_ok], grid[last_ok + 1])
+    return _largest(test, grid[last_ok], grid[last_ok + 1], precision)
 
 
 def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoice, _Candidates]:
@@ -384,7 +392,9 @@ def _nearer(cand: _Candidates, chosen: int, top: int) -> FaceChoice:
     but not strictly (a decimation may cut a thin feature at one count and keep it at the next),
     hence the nearest, not the largest."""
     if cand.error_percent(chosen) > SHAPE_AIM:
-        _search(cand.fits_relaxed, chosen, top, start=chosen)
+        # relaxing lifts the share a few points: far above `chosen` no count holds the labels
+        _search(cand.fits_relaxed, chosen, min(top, round(RELAX_REACH * chosen)), start=chosen,
+                precision=RELAX_PRECISION)
     # (largest distance, faces, relaxed) of every count made whose faces hold the labels
     made = [(cand.error_percent(k), k, False) for k in cand.simplified if cand.fits(k)]
     made += [(cand.error_percent(k, True), k, True) for k in cand.relaxed if cand.fits_relaxed(k)]
