@@ -40,6 +40,7 @@ from __future__ import annotations
 import heapq
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -796,8 +797,9 @@ def _nearest_on(reference: Reference, points: np.ndarray, k: int = 8) -> tuple[n
     (the exact nearest among the faces of the `k` nearest dense samples)."""
     from trimesh.triangles import closest_point
 
-    k = min(k, reference.tree.n)
-    _, idx = reference.tree.query(points, k=k)
+    tree: Any = reference.tree                     # a scipy cKDTree (imported where it is made)
+    k = min(k, tree.n)
+    _, idx = tree.query(points, k=k)
     cand = reference.dense_face[np.asarray(idx).reshape(len(points), k)]
     q = np.repeat(points, k, axis=0)
     cp = closest_point(reference.triangles[cand.reshape(-1)], q).reshape(len(points), k, 3)

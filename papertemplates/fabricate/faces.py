@@ -14,6 +14,11 @@ the decimations of :data:`SEARCH_ATTEMPTS` are tried nearest the original first,
 whose labels pass is taken. A count that leaves the shape more than :data:`AUTO_MEAN_ERROR` %
 off on average is refused.
 
+When that count leaves the shape more than :data:`SHAPE_AIM` % off at its largest, a second rule
+(:func:`_nearer`) relaxes the counts above it (:func:`papertemplates.simplify.relax`: rounder
+faces, the surface kept within a budget) and ranks them again by the same share: of the counts
+that hold it, relaxed or not, the fewest within the aim are taken, else the nearest the original.
+
 Whether every label then fits depends on the unfolding (a face may print a seam id or
 two besides its corners, a tab may be too short for its id): ``fab`` counts what it
 dropped, and :func:`advice` says which model size would give every face room.
