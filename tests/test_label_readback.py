@@ -56,10 +56,7 @@ CASES = {
     "bunny-mc1908": ("bunny-mc1908.obj", "300mm", None, 0.62, 40),
     "bunny-69k-400": ("bunny-zipper-69k.ply", "200mm", 400, 0.75, 8),
     "dino-auto": ("dino-mc5492.obj", "200mm", "auto", 0.95, 0),
-    # one side of 480 (seam 160 on a 151-degree obtuse sliver) has room for a 2 mm id only away
-    # from its seam, where the id would not read as that seam's: the placer (rightly) finds no
-    # option beside the seam, this test's room check (any box in the face) is looser
-    "bunny-69k-auto": ("bunny-zipper-69k.ply", "200mm", "auto", 0.94, 1),
+    "bunny-69k-auto": ("bunny-zipper-69k.ply", "200mm", "auto", 0.94, 0),
 }
 _SLOW = {"bunny-69k-auto"}
 
