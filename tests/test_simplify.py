@@ -513,6 +513,10 @@ def test_auto_second_rule_takes_the_fewest_within_the_aim_else_the_nearest():
     c = _nearer(_FakeCandidates(decimated, lambda n: (n <= 150, 6.0)), 100, 1000)
     assert (c.faces, c.rule, c.relaxed) == (100, "labels", False)
     assert "98 %" in c.describe()
+    # the first count already within the aim: kept, nothing relaxed; fewer faces are not taken
+    fake = _FakeCandidates({50: (True, 0.95), 100: (True, 0.9)}, lambda n: (True, 0.5))
+    c = _nearer(fake, 100, 1000)
+    assert (c.faces, c.rule, c.relaxed) == (100, "labels", False) and not fake.relaxed
     # the search reaches no further than RELAX_REACH times the first count
     fake = _FakeCandidates(decimated, lambda n: (True, 500.0 / n))
     _nearer(fake, 100, 1000)

@@ -275,7 +275,8 @@ class _Candidates:
 
     def get_relaxed(self, n: int) -> Simplification | None:
         """Count `n`'s simplification relaxed (:func:`~papertemplates.simplify.relax`) within the
-        larger of :data:`SHAPE_AIM` % and its own largest distance, and ranked again."""
+        larger of :data:`SHAPE_AIM` % and :data:`RELAX_SHARE` of its own largest distance, and ranked
+        again; None when it did not simplify or its share is too low for relaxing to lift it."""
         if n not in self.relaxed:
             s = self.get(n)
             if s is not None and s.rank != _CORNERS and self.share(s.mesh) < KEPT_SHARE - RELAX_GAIN:
@@ -323,18 +324,6 @@ def _largest(test, lo: int, hi: int, precision: float = PRECISION) -> int:
         else:
             hi = mid
     return lo
-
-
-def _smallest(test, lo: int, hi: int) -> int:
-    """The smallest count found between `lo` (fails) and `hi` (passes), halving on a log scale."""
-    while hi - lo > max(2, PRECISION * lo):
-        mid = round(math.sqrt(lo * hi))
-        mid = min(max(mid, lo + 1), hi - 1)
-        if test(mid):
-            hi = mid
-        else:
-            lo = mid
-    return hi
 
 
 def _search(test, floor: int, top: int, start: int | None = None, precision: float = PRECISION) -> int | None:
@@ -400,15 +389,16 @@ def _nearer(cand: _Candidates, chosen: int, top: int) -> FaceChoice:
         # relaxing lifts the share a few points: far above `chosen` no count holds the labels
         _search(cand.fits_relaxed, chosen, min(top, round(RELAX_REACH * chosen)), start=chosen,
                 precision=RELAX_PRECISION)
-    # (largest distance, faces, relaxed) of every count made whose faces hold the labels
-    made = [(cand.error_percent(k), k, False) for k in cand.simplified if cand.fits(k)]
-    made += [(cand.error_percent(k, True), k, True) for k in cand.relaxed if cand.fits_relaxed(k)]
-    within = sorted((k, e, r) for e, k, r in made if e <= SHAPE_AIM)
+    # (largest distance, faces, relaxed) of every count made from `chosen` up whose faces hold the labels
+    made = [(cand.error_percent(k), k, False) for k in cand.simplified if k >= chosen and cand.fits(k)]
+    made += [(cand.error_percent(k, True), k, True) for k in cand.relaxed if k >= chosen and cand.fits_relaxed(k)]
+    within = sorted((k, r, e) for e, k, r in made if e <= SHAPE_AIM)
+    _, k, r = min(made)
+    rule = NEAREST
     if within:
-        k, _, r = within[0]
-        return FaceChoice(k, cand.steps, SHAPE, chosen, r)
-    e, k, r = min(made)
-    return FaceChoice(k, cand.steps, LABELS if (k, r) == (chosen, False) else NEAREST, chosen, r)
+        k, r, _ = within[0]
+        rule = SHAPE
+    return FaceChoice(k, cand.steps, LABELS if (k, r) == (chosen, False) else rule, chosen, r)
 
 
 #: the search starts at the count of equilateral faces that hold their labels
