@@ -161,3 +161,30 @@ def test_tabs_placed_again_only_where_templates_changed():
     kept = {(t.edge, t.face, t.polygon.tobytes()) for t in base.tabs if t.template == 2}
     assert kept and kept <= {(t.edge, t.face, t.polygon.tobytes()) for t in trial.tabs if t.template == 2}
     assert int(trial.roles.seam_id[mm.face_edges[f, k]]) == 0          # the seam moved across now folds
+
+
+def test_a_small_branch_moves_with_the_face_on_the_seam():
+    from papertemplates.fabricate.refine import MAX_BRANCH, _branch
+    mesh, pts = _flat_grid(4, 2)
+    cols = (mesh.vertices[mesh.faces][:, :, 0].mean(axis=1) // 1).astype(int)
+    a = _template(mesh, pts, np.nonzero(cols < 2)[0].tolist())
+    b = _template(mesh, pts, np.nonzero(cols >= 2)[0].tolist())
+    in_b = set(b.faces.tolist())
+    # a face of a on the seam with faces hanging from it, few enough to move together
+    pick = None
+    for p, f in enumerate(a.faces.tolist()):
+        br = _branch(a.parent, p)
+        for k in range(3):
+            g = int(mesh.neighbor[f, k])
+            if 2 <= len(br) <= MAX_BRANCH and g in in_b:
+                pick = (f, k, g, int(mesh.neighbor_side[f, k]), a.faces[br].tolist())
+    assert pick is not None
+    f, k, g, j, branch = pick
+    out, moves = leaf_moves(mesh, [a, b], [(f, k, g, j)], Sheet(100.0, 100.0), 1e-9)
+    assert [(m.face, m.onto) for m in moves] == [(f, g)]
+    assert not set(branch) & set(out[0].faces.tolist())
+    assert out[1].faces[-len(branch):].tolist() == branch
+    # flat: the branch lands where it lies in the plane, hung from g, its own links kept
+    assert np.allclose(out[1].points[-len(branch):], pts[branch])
+    assert out[1].faces[out[1].parent[len(b.faces)]] == g
+    assert all(out[1].parent[len(b.faces) + 1:] >= len(b.faces))

@@ -399,18 +399,23 @@ class Move:
         return self.face, self.onto
 
 
+#: the most faces moved across a seam at once (the face on the seam and what hangs from it)
+MAX_BRANCH = 3
+
+
 def leaf_moves(mesh, templates: list[Template], seams: list[tuple[int, int, int, int]], sheet, eps: float,
                min_seam: float = 0.0, refused: frozenset = frozenset()) -> tuple[list[Template], list[Move]]:
     """Turn seams into folds by moving a face across them, the smallest change there is.
 
     For each seam (face a, side ka, face b, side kb) — a seam that got no tab — face a moves to
-    hang from b (or b from a), when that face is a leaf of its template's growth tree (so what
-    it leaves stays connected), its template keeps other faces, and, turned onto the seam, it
-    overlaps no face of its new template and that template still fits the sheet. A template
-    takes part in one move per call, so the moves do not interfere. When a and b share a
-    template the face is re-hung there (the seam becomes its fold, its old fold a seam).
+    hang from b (or b from a), with the faces that hang from it in its template's growth tree
+    when those are few (at most `MAX_BRANCH` in all), so what it leaves stays connected; when its
+    template keeps other faces, and, turned onto the seam, the branch overlaps no face of its new
+    template and that template still fits the sheet. A template takes part in one move per call,
+    so the moves do not interfere. When a and b share a template the branch is re-hung there
+    (the seam becomes a fold, the branch's old link a seam).
 
-    min_seam : the shortest seam that carries a tab: a face whose sides towards the template it
+    min_seam : the shortest seam that carries a tab: a branch whose sides towards the template it
       leaves are shorter stays
     refused : :attr:`Move.key` s not to try again
 
@@ -431,39 +436,72 @@ def leaf_moves(mesh, templates: list[Template], seams: list[tuple[int, int, int,
             if src < 0 or dst < 0 or src in busy or dst in busy or (face, onto) in refused:
                 continue
             tpl = pieces[src]
-            p = int(pos[face])
-            if len(tpl.faces) < 2 or (tpl.parent == p).any():
-                continue                           # its template would vanish or fall apart
-            if any(mesh.side_length[face, k] < min_seam for k in range(3)
-                   if k != side and owner[mesh.neighbor[face, k]] == src and mesh.neighbor[face, k] != onto):
-                continue                           # a side it leaves behind would be a seam too short for a tab
-            rest = _without(tpl, p)
-            host = rest if src == dst else pieces[dst]
-            q = int(np.nonzero(host.faces == onto)[0][0])
-            # face's vertex `side` is onto's vertex other_side+1, and the other way round
-            rot, off = _rigid(tpl.points[p, side], tpl.points[p, (side + 1) % 3],
-                              host.points[q, (other_side + 1) % 3], host.points[q, other_side])
-            moved = tpl.points[p] @ rot.T + off                                    # (3, 2)
-            if not _apart(moved[None], host.points, eps):
+            branch = _branch(tpl.parent, int(pos[face]))
+            if len(branch) > MAX_BRANCH or len(branch) >= len(tpl.faces):
+                continue                           # too much to move, or its template would vanish
+            moving = set(tpl.faces[branch].tolist())
+            if onto in moving or _leaves_short_seam(mesh, owner, moving, src, face, side, min_seam):
                 continue
-            if find_fit_angle(np.concatenate([host.points.reshape(-1, 2), moved]), sheet.width, sheet.height) is None:
+            got = _hang(tpl, branch, side, pieces[dst] if src != dst else None, onto, other_side, sheet, eps)
+            if got is None:
                 continue
-            grown = Template(np.append(host.faces, face), np.concatenate([host.points, moved[None]]),
-                             np.append(host.parent, q), host.sheet, host.rotation)
-            donor = int(rest.faces[0])
+            rest, grown = got
             pieces[dst] = grown
             if src != dst:
                 pieces[src] = rest
                 owner[rest.faces], pos[rest.faces] = src, np.arange(len(rest.faces))
             owner[grown.faces], pos[grown.faces] = dst, np.arange(len(grown.faces))
             busy |= {src, dst}
-            moves.append(Move(face, side, onto, donor))
+            moves.append(Move(face, side, onto, int(rest.faces[0])))
             break
     return [Template(t.faces, t.points, t.parent, k, t.rotation) for k, t in enumerate(pieces)], moves
 
 
-def _without(tpl: Template, p: int) -> Template:
-    """`tpl` less its leaf face at position p."""
+def _branch(parent: np.ndarray, p: int) -> list[int]:
+    """Position p and every position below it in the growth tree `parent` (parents first)."""
+    out, inside = [p], {p}
+    for i in range(p + 1, len(parent)):
+        if int(parent[i]) in inside:
+            out.append(i)
+            inside.add(i)
+    return out
+
+
+def _leaves_short_seam(mesh, owner: np.ndarray, faces: set[int], src: int, face: int, side: int,
+                       min_seam: float) -> bool:
+    """Whether moving `faces` out of template `src` (face's side `side` joining elsewhere) makes a
+    seam shorter than `min_seam` of a side towards a face staying in src."""
+    for x in faces:
+        for k in range(3):
+            y = int(mesh.neighbor[x, k])
+            if y >= 0 and y not in faces and owner[y] == src and not (x == face and k == side) \
+                    and mesh.side_length[x, k] < min_seam:
+                return True
+    return False
+
+
+def _hang(tpl: Template, branch: list[int], side: int, host: Template | None, onto: int, other_side: int,
+          sheet, eps: float) -> tuple[Template, Template] | None:
+    """`tpl` less the faces at `branch` (its first the face on the seam, joined across its side
+    `side`), and `host` (None: what is left of `tpl`) with them hung from its face `onto` across
+    that face's side `other_side`; None where they overlap the host or it no longer fits the sheet."""
     keep = np.ones(len(tpl.faces), bool)
-    keep[p] = False
-    return _take(tpl, keep)
+    keep[branch] = False
+    rest = _take(tpl, keep)
+    host = rest if host is None else host
+    q = int(np.nonzero(host.faces == onto)[0][0])
+    p = branch[0]
+    # the face's vertex `side` is onto's vertex other_side+1, and the other way round
+    rot, off = _rigid(tpl.points[p, side], tpl.points[p, (side + 1) % 3],
+                      host.points[q, (other_side + 1) % 3], host.points[q, other_side])
+    moved = tpl.points[branch] @ rot.T + off                                      # (m, 3, 2)
+    if not _apart(moved, host.points, eps):
+        return None
+    if find_fit_angle(np.concatenate([host.points.reshape(-1, 2), moved.reshape(-1, 2)]),
+                      sheet.width, sheet.height) is None:
+        return None
+    at = {b: len(host.faces) + n for n, b in enumerate(branch)}
+    parent = [q] + [at[int(tpl.parent[b])] for b in branch[1:]]
+    grown = Template(np.concatenate([host.faces, tpl.faces[branch]]), np.concatenate([host.points, moved]),
+                     np.concatenate([host.parent, np.asarray(parent, np.int64)]), host.sheet, host.rotation)
+    return rest, grown
