@@ -17,10 +17,15 @@ import numpy as np
 
 from ..errors import SheetError
 from ..geometry import convex_hull, find_fit_angle
-from .raster import RasterPacker, candidate_angles, grown, rasterise, rasterise_triangles
+from .search import ShapeRasters, nest
+from .raster import candidate_angles, grown, rasterise, rasterise_triangles
 
 #: default pixel of the packing grid, as a fraction of the area's longer side
 PIXEL_FRACTION = 1.0 / 160.0
+#: shapes whose smallest enclosing rectangle covers this share of the area get 24 rotations
+LARGE_SHARE = 0.08
+#: ... this share, 12
+MIDDLE_SHARE = 0.02
 
 
 @dataclass(frozen=True)
@@ -98,47 +103,26 @@ def _pack_shapes(geoms, points, width, height, gap, rotate, origin, pixel, keep=
     """
     pixel = pixel or max(width, height) * PIXEL_FRACTION
     grow = pixel * math.sqrt(2.0) / 2.0 + gap / 2.0
-    packer = RasterPacker(width, height, pixel)
-    order = sorted(range(len(geoms)), key=lambda i: (-geoms[i].area, i))
+    shapes, angles, boxes = [], [], []
+    for i in range(len(geoms)):
+        a, box = _angles(i, geoms[i], points[i], width, height, rotate)
+        angles.append(a)
+        boxes.append(box)
+        shapes.append(_shape_rasters(geoms[i], points[i], None if triangles is None else triangles[i],
+                                     a, pixel, grow))
+    best = nest(shapes, [g.area for g in geoms], boxes, width, height, pixel)
     placements: list[Placement | None] = [None] * len(geoms)
     alone: list[int] = []
-    for i in order:
-        pts = points[i]
-        fit = find_fit_angle(pts, width, height)
-        if fit is None:
-            raise SheetError(f"template {i} does not fit the {width:.4g} x {height:.4g} area at any orientation")
-        angles = candidate_angles(geoms[i], fit) if rotate else [0.0]
-        rasters: dict = {}
-        reach: list = []                    # the shape grown once, for all its angles
-
-        def make(r, i=i, a_list=angles, reach=reach):
-            if r not in rasters:
-                if triangles is not None:
-                    rasters[r] = rasterise_triangles(triangles[i], a_list[r], pixel, grow)
-                else:
-                    if not reach:
-                        reach.append(grown(geoms[i], grow))
-                    rasters[r] = rasterise(reach[0], a_list[r], pixel)
-            return rasters[r][0]
-
-        # lower bounds of each raster (it covers the shape and its turned bounding box)
-        bounds = []
-        for a in angles:
-            c, s_ = math.cos(a), math.sin(a)
-            xs = c * pts[:, 0] - s_ * pts[:, 1]
-            ys = s_ * pts[:, 0] + c * pts[:, 1]
-            bounds.append((int(geoms[i].area / pixel ** 2),
-                           max(1, int((ys.max() - ys.min()) / pixel)), max(1, int((xs.max() - xs.min()) / pixel))))
-        got = packer.place([lambda r=r: make(r) for r in range(len(angles))], new_sheet_ok=True, bounds=bounds)
-        if got is None:
+    for i, spot in enumerate(best.spots):
+        if spot is None:
             alone.append(i)
             continue
-        s, r, dj, di = got
-        _, x0, y0 = rasters[r]
-        placements[i] = Placement(s, float(angles[r] % (2 * math.pi)),
+        s, r, dj, di = spot
+        _, x0, y0 = shapes[i].raster(r)
+        placements[i] = Placement(s, float(angles[i][r] % (2 * math.pi)),
                                   (float(origin[0] + di * pixel - x0), float(origin[1] + dj * pixel - y0)))
     # shapes the grid cannot hold go alone, after the packed sheets
-    k = len(packer.sheets)
+    k = best.sheets
     for n, i in enumerate(alone):
         if keep is not None and keep[i] is not None:
             placements[i] = Placement(k + n, keep[i].rotation, keep[i].offset)
@@ -150,6 +134,49 @@ def _pack_shapes(geoms, points, width, height, gap, rotate, origin, pixel, keep=
                                  f"{'at any orientation' if rotate else 'without turning it'}") from None
             placements[i] = Placement(k + n, one.rotation, one.offset)
     return placements
+
+
+def _angles(i, geom, pts, width, height, rotate) -> tuple[list[float], float]:
+    """Shape i's candidate rotations (radians) and the area of its smallest enclosing rectangle.
+
+    Large shapes get a turn every 15 degrees, middling ones every 30: a sprawling
+    template nests into another's concavities only at the right angle, and its
+    rasters are few against the many small ones (those keep the quarter turns).
+    """
+    import shapely
+
+    fit = find_fit_angle(pts, width, height)
+    if fit is None:
+        raise SheetError(f"template {i} does not fit the {width:.4g} x {height:.4g} area at any orientation")
+    hull = geom.hull if isinstance(geom, _HullArea) else geom
+    box = float(shapely.minimum_rotated_rectangle(hull).area)
+    if not rotate:
+        return [0.0], box
+    share = box / (width * height)
+    extra = 24 if share >= LARGE_SHARE else 12 if share >= MIDDLE_SHARE else 4
+    return candidate_angles(geom, fit, extra=extra), box
+
+
+def _shape_rasters(geom, pts, tris, angles, pixel, grow) -> ShapeRasters:
+    """Lazy conservative rasters of one shape at each of `angles` (grown once for all of them)."""
+    reach: list = []
+
+    def make(r):
+        if tris is not None:
+            return rasterise_triangles(tris, angles[r], pixel, grow)
+        if not reach:
+            reach.append(grown(geom, grow))
+        return rasterise(reach[0], angles[r], pixel)
+
+    # lower bounds of each raster (it covers the shape and its turned bounding box)
+    area = int(geom.area / pixel ** 2)
+    bounds = []
+    for a in angles:
+        c, s_ = math.cos(a), math.sin(a)
+        xs = c * pts[:, 0] - s_ * pts[:, 1]
+        ys = s_ * pts[:, 0] + c * pts[:, 1]
+        bounds.append((area, max(1, int((ys.max() - ys.min()) / pixel)), max(1, int((xs.max() - xs.min()) / pixel))))
+    return ShapeRasters(make, bounds)
 
 
 def _one_per_sheet(shapes, width, height, rotate, origin) -> list[Placement]:

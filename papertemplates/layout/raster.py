@@ -82,6 +82,11 @@ def rasterise(geom, angle: float, pixel: float, grow: float | None = None):
     return mask, minx, miny
 
 
+#: spot scores :meth:`RasterPacker.place` knows
+TOP_LEFT = "top-left"
+SCORES = (TOP_LEFT, "box", "contact")
+
+
 class RasterPacker:
     """Sheets of nw x nh pixels filled shape by shape.
 
@@ -105,6 +110,10 @@ class RasterPacker:
         self._rooms: list[list | None] = []
         self._cores: list[int | None] = []
         self._longest: list[tuple[int, int] | None] = []
+        #: (j0, i0, j1, i1) of each sheet's placed rasters (end exclusive)
+        self._bbox: list[tuple[int, int, int, int]] = []
+        self._frame_shape = (sfft.next_fast_len(self.nh + 2, real=True), sfft.next_fast_len(self.nw + 2, real=True))
+        self._frame_fft: list[np.ndarray | None] = []
 
     def _sheet_core(self, s) -> int:
         """Largest chessboard distance from an occupied pixel or the edge over sheet s's free pixels."""
@@ -163,6 +172,84 @@ class RasterPacker:
 
         last_row : look no lower than this row (a spot found at another rotation is as good)
         """
+        hits = self._hits(s, mask, cache, r, last_row)
+        if hits is None:
+            return None
+        if not isinstance(hits, np.ndarray):
+            return hits                  # the empty sheet's corner
+        first = int(np.argmin(hits))      # row-major: smallest row, then column
+        if hits.flat[first]:
+            return None
+        dj, di = divmod(first, hits.shape[1])
+        return dj, di
+
+    def _compact_spot(self, s: int, mask: np.ndarray, cache: dict, r: int):
+        """The free (dj, di) on sheet s that grows the bounding box of its occupied pixels least
+        (then top-most, left-most), as (growth, dj, di), or None.
+
+        Growing the occupied box least keeps one large free region for the shapes still to
+        come and puts a shape into a concavity of those placed (a tree into another's arms).
+        """
+        hits = self._hits(s, mask, cache, r, None)
+        if hits is None:
+            return None
+        mh, mw = mask.shape
+        if not isinstance(hits, np.ndarray):
+            return 0, 0, 0
+        j0, i0, j1, i1 = self._bbox[s]
+        dj = np.arange(hits.shape[0])[:, None]
+        di = np.arange(hits.shape[1])[None, :]
+        box = ((np.maximum(j1, dj + mh) - np.minimum(j0, dj)) * (np.maximum(i1, di + mw) - np.minimum(i0, di)))
+        growth = np.where(hits, np.iinfo(np.int64).max, box - (j1 - j0) * (i1 - i0))
+        best = int(np.argmin(growth))     # row-major on a tie: top-most, then left-most
+        if hits.flat[best]:
+            return None
+        a, b = divmod(best, hits.shape[1])
+        return int(growth.flat[best]), a, b
+
+    def _contact_spot(self, s: int, mask: np.ndarray, cache: dict, r: int):
+        """The free (dj, di) on sheet s where the raster touches most occupied pixels and sheet
+        edges (then top-most, left-most), as (-contact, dj, di), or None.
+
+        Touching placed shapes and the edges is what nests a sprawling template: it turns
+        into another's concavities and hugs the corner instead of sitting anywhere free.
+        """
+        hits = self._hits(s, mask, cache, r, None)
+        if hits is None:
+            return None
+        if not isinstance(hits, np.ndarray):
+            hits = np.zeros((self.nh - mask.shape[0] + 1, self.nw - mask.shape[1] + 1), dtype=bool)
+        touch = self._touch(s, mask, cache, r)[:hits.shape[0], :hits.shape[1]]
+        score = np.where(hits, np.inf, -touch)
+        best = int(np.argmin(score))      # row-major on a tie: top-most, then left-most
+        if hits.flat[best]:
+            return None
+        a, b = divmod(best, hits.shape[1])
+        return -int(round(touch[a, b])), a, b
+
+    def _touch(self, s: int, mask: np.ndarray, cache: dict, r: int) -> np.ndarray:
+        """(nh - mh + 1, nw - mw + 1) float: pixels of the raster's one-pixel ring that are occupied
+        on sheet s or outside it, per offset (an FFT correlation with the sheet framed as occupied)."""
+        mh, mw = mask.shape
+        key = ("ring", r)
+        rf = cache.get(key)
+        if rf is None:
+            ring = np.zeros((mh + 2, mw + 2), dtype=bool)
+            ring[1:-1, 1:-1] = mask
+            ring = ndimage.binary_dilation(ring, structure=_CROSS) & ~ring
+            rf = cache[key] = sfft.rfft2(ring[::-1, ::-1].astype(np.float32), s=self._frame_shape)
+        if self._frame_fft[s] is None:
+            framed = np.ones((self.nh + 2, self.nw + 2), dtype=np.float32)
+            framed[1:-1, 1:-1] = self.sheets[s]
+            self._frame_fft[s] = sfft.rfft2(framed, s=self._frame_shape)
+        conv = sfft.irfft2(self._frame_fft[s] * rf, s=self._frame_shape)
+        # ring pixel (a, b) sits on framed pixel (dj + a, di + b): the full overlap starts at mh + 1
+        return conv[mh + 1:self.nh + 2, mw + 1:self.nw + 2]
+
+    def _hits(self, s: int, mask: np.ndarray, cache: dict, r: int, last_row: int | None):
+        """(rows, nw - mw + 1) bool collisions of mask with sheet s at each offset, (0, 0) for an
+        empty sheet, or None when the mask cannot fit anywhere (too big, or a row or column of it
+        longer than any free run of the sheet)."""
         mh, mw = mask.shape
         if mh > self.nh or mw > self.nw:
             return None
@@ -187,11 +274,7 @@ class RasterPacker:
             hits = self._collisions_by_runs(s, runs, mh, mw, rows)
         else:
             hits = self._collisions_by_fft(s, mask, cache, r)[:rows] > 0.5
-        first = int(np.argmin(hits))      # row-major: smallest row, then column
-        if hits.flat[first]:
-            return None
-        dj, di = divmod(first, hits.shape[1])
-        return dj, di
+        return hits
 
     def _collisions_by_runs(self, s: int, runs: list, mh: int, mw: int, h: int) -> np.ndarray:
         """(h, nw - mw + 1) bool: offsets (of the first h rows) at which a raster with these row
@@ -228,13 +311,24 @@ class RasterPacker:
         conv = sfft.irfft2(self._sheet_fft(s) * mf, s=self.shape)
         return conv[mh - 1:self.nh, mw - 1:self.nw]
 
-    def place(self, masks, new_sheet_ok: bool = True, bounds=None):
+    def place(self, masks, new_sheet_ok: bool = True, bounds=None, score: str = TOP_LEFT,
+              cache: dict | None = None):
         """Place one shape given its rasters per rotation; returns (sheet, rotation index, dj, di) or None.
+
+        The shape goes on the first sheet where some rotation fits; on a new sheet when none
+        does. There it takes, over all rotations, the spot `score` prefers: ``"top-left"`` the
+        top-most, then left-most; ``"box"`` the one growing the sheet's occupied bounding box
+        least (:meth:`_compact_spot`); ``"contact"`` the one touching most placed shapes and
+        edges (:meth:`_contact_spot`).
 
         masks : list of (mh, mw) bool rasters, or of callables making them (made only when needed)
         bounds : optional list of (pixel count, mh, mw) lower bounds per rotation, used to skip
           sheets before a raster is made
+        cache : the shape's own dict of what its rasters give (transforms, runs, cores), kept by
+          the caller to reuse over packers of the same grid (a new one per call when None)
         """
+        if score not in SCORES:
+            raise ValueError(f"score {score!r}: expected one of {', '.join(SCORES)}")
         made: dict = {}
 
         def mask(r):
@@ -243,57 +337,76 @@ class RasterPacker:
                 made[r] = m() if callable(m) else m
             return made[r]
 
-        def core(r):
-            if r not in cores:
-                cores[r] = _core(made[r])
-            return cores[r]
-
-        cores: dict = {}
         if bounds is None:
             bounds = [(int(mask(r).sum()), *mask(r).shape) for r in range(len(masks))]
         need = min(b[0] for b in bounds)
-        cache: dict = {}
+        if cache is None:
+            cache = {}
+        cache.setdefault("cores", {})
         for s in range(len(self.sheets)):
             if self.free[s] < need:
                 continue
-            best = None
-            for r in range(len(masks)):
-                if not self._may_fit(s, *bounds[r]):
-                    continue
-                m = mask(r)
-                if not self._may_fit(s, int(m.sum()), *m.shape) or core(r) > self._sheet_core(s):
-                    continue
-                spot = self._spot(s, m, cache, r, None if best is None else best[1][0])
-                if spot is not None and (best is None or spot < best[1]):
-                    best = (r, spot)
-                    if spot == (0, 0):
-                        break
+            best = self._best_on(s, len(masks), mask, bounds, cache, score)
             if best is not None:
-                self._fill(s, made[best[0]], *best[1])
-                return s, best[0], best[1][0], best[1][1]
+                r, dj, di = best
+                self._fill(s, made[r], dj, di)
+                return s, r, dj, di
         if not new_sheet_ok:
             return None
-        for r in range(len(masks)):
-            if bounds[r][1] > self.nh or bounds[r][2] > self.nw:
+        fits = [r for r in range(len(masks)) if bounds[r][1] <= self.nh and bounds[r][2] <= self.nw
+                and mask(r).shape[0] <= self.nh and mask(r).shape[1] <= self.nw]
+        if not fits:
+            return None
+        s = self.add_sheet()
+        # top-left: the first rotation that fits, in the corner; else the score chooses on the empty sheet
+        best = (fits[0], 0, 0) if score == TOP_LEFT else self._best_on(s, len(masks), mask, bounds, cache, score)
+        r, dj, di = best
+        self._fill(s, made[r], dj, di)
+        return s, r, dj, di
+
+    def _best_on(self, s: int, n: int, mask, bounds, cache: dict, score: str):
+        """(rotation, dj, di) of the spot `score` prefers on sheet s over n rotations, or None."""
+        cores = cache["cores"]
+        best = None
+        for r in range(n):
+            if not self._may_fit(s, *bounds[r]):
                 continue
             m = mask(r)
-            if m.shape[0] <= self.nh and m.shape[1] <= self.nw:
-                self.sheets.append(np.zeros((self.nh, self.nw), dtype=bool))
-                self.free.append(self.nh * self.nw)
-                self._fft.append(None)
-                self._spans.append(None)
-                self._rooms.append(None)
-                self._cores.append(None)
-                self._longest.append(None)
-                s = len(self.sheets) - 1
-                self._fill(s, m, 0, 0)
-                return s, r, 0, 0
-        return None
+            if r not in cores:
+                cores[r] = _core(m)
+            if not self._may_fit(s, int(m.sum()), *m.shape) or cores[r] > self._sheet_core(s):
+                continue
+            if score == TOP_LEFT:
+                spot = self._spot(s, m, cache, r, None if best is None else best[1][0])
+                got = None if spot is None else (*spot,)
+            elif score == "box":
+                got = self._compact_spot(s, m, cache, r)
+            else:
+                got = self._contact_spot(s, m, cache, r)
+            if got is not None and (best is None or got < best[1]):
+                best = (r, got)
+                if score == TOP_LEFT and got == (0, 0):
+                    break
+        if best is None:
+            return None
+        return best[0], best[1][-2], best[1][-1]
+
+    def add_sheet(self) -> int:
+        """Open an empty sheet; returns its index."""
+        self.sheets.append(np.zeros((self.nh, self.nw), dtype=bool))
+        self.free.append(self.nh * self.nw)
+        for cached in (self._fft, self._spans, self._rooms, self._cores, self._longest, self._frame_fft):
+            cached.append(None)
+        self._bbox.append((self.nh, self.nw, 0, 0))
+        return len(self.sheets) - 1
 
     def _fill(self, s, mask, dj, di):
         mh, mw = mask.shape
         self.sheets[s][dj:dj + mh, di:di + mw] |= mask
         self.free[s] -= int(mask.sum())
+        j0, i0, j1, i1 = self._bbox[s]
+        self._frame_fft[s] = None
+        self._bbox[s] = (min(j0, dj), min(i0, di), max(j1, dj + mh), max(i1, di + mw))
         self._fft[s] = None
         self._spans[s] = None
         self._rooms[s] = None
@@ -342,6 +455,8 @@ def _core(mask: np.ndarray) -> int:
 
 #: the chessboard metric's structure, made once (scipy would build it on every call)
 _CHESSBOARD = np.ones((3, 3), dtype=bool)
+#: 4-neighbours: a raster's ring are the pixels sharing a side with it
+_CROSS = ndimage.generate_binary_structure(2, 1)
 
 
 def rasterise_triangles(tri: np.ndarray, angle: float, pixel: float, grow: float):
