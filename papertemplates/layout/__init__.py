@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import SheetError
 from ..geometry import convex_hull, find_fit_angle
-from .search import ShapeRasters, nest
+from .search import Grid, ShapeRasters, nest
 from .raster import candidate_angles, grown, rasterise, rasterise_triangles
 
 #: default pixel of the packing grid, as a fraction of the area's longer side
@@ -101,26 +101,36 @@ def _pack_shapes(geoms, points, width, height, gap, rotate, origin, pixel, keep=
     triangles : optional list of (k_i, 3, 2) arrays; when given, shape i is their union and
       `geoms[i]` need only be a geometry with the same area and convex hull
     """
+    fixed_pixel = pixel is not None
     pixel = pixel or max(width, height) * PIXEL_FRACTION
-    grow = pixel * math.sqrt(2.0) / 2.0 + gap / 2.0
-    shapes, angles, boxes = [], [], []
+    angles, boxes = [], []
     for i in range(len(geoms)):
         a, box = _angles(i, geoms[i], points[i], width, height, rotate)
         angles.append(a)
         boxes.append(box)
-        shapes.append(_shape_rasters(geoms[i], points[i], None if triangles is None else triangles[i],
-                                     a, pixel, grow))
-    best = nest(shapes, [g.area for g in geoms], boxes, width, height, pixel)
+    areas = [g.area for g in geoms]
+    large = [box >= MIDDLE_SHARE * width * height for box in boxes]
+
+    def rasters(px):
+        grow = px * math.sqrt(2.0) / 2.0 + gap / 2.0
+        return [_shape_rasters(geoms[i], points[i], None if triangles is None else triangles[i],
+                               angles[i], px, grow, large[i]) for i in range(len(geoms))]
+
+    # the drain repacks on a grid of half the pixel, unless the caller fixed the pixel
+    grids = [Grid(rasters(pixel), width, height, pixel)]
+    grids.append(grids[0] if fixed_pixel else Grid(rasters(pixel / 2), width, height, pixel / 2))
+    best = nest(grids[0], grids[1], areas, boxes)
     placements: list[Placement | None] = [None] * len(geoms)
     alone: list[int] = []
     for i, spot in enumerate(best.spots):
         if spot is None:
             alone.append(i)
             continue
-        s, r, dj, di = spot
-        _, x0, y0 = shapes[i].raster(r)
+        s, r, dj, di, g = spot
+        _, x0, y0 = grids[g].shapes[i].raster(r)
+        px = grids[g].pixel
         placements[i] = Placement(s, float(angles[i][r] % (2 * math.pi)),
-                                  (float(origin[0] + di * pixel - x0), float(origin[1] + dj * pixel - y0)))
+                                  (float(origin[0] + di * px - x0), float(origin[1] + dj * px - y0)))
     # shapes the grid cannot hold go alone, after the packed sheets
     k = best.sheets
     for n, i in enumerate(alone):
@@ -157,7 +167,7 @@ def _angles(i, geom, pts, width, height, rotate) -> tuple[list[float], float]:
     return candidate_angles(geom, fit, extra=extra), box
 
 
-def _shape_rasters(geom, pts, tris, angles, pixel, grow) -> ShapeRasters:
+def _shape_rasters(geom, pts, tris, angles, pixel, grow, large: bool) -> ShapeRasters:
     """Lazy conservative rasters of one shape at each of `angles` (grown once for all of them)."""
     reach: list = []
 
@@ -176,7 +186,7 @@ def _shape_rasters(geom, pts, tris, angles, pixel, grow) -> ShapeRasters:
         xs = c * pts[:, 0] - s_ * pts[:, 1]
         ys = s_ * pts[:, 0] + c * pts[:, 1]
         bounds.append((area, max(1, int((ys.max() - ys.min()) / pixel)), max(1, int((xs.max() - xs.min()) / pixel))))
-    return ShapeRasters(make, bounds)
+    return ShapeRasters(make, bounds, large)
 
 
 def _one_per_sheet(shapes, width, height, rotate, origin) -> list[Placement]:

@@ -3,21 +3,21 @@
 One packing (:func:`_attempt`) places shapes one by one, each on the first sheet
 where one of its rotations fits (:class:`.raster.RasterPacker`). What it gives
 depends on the order and on the spot chosen on a sheet, so :func:`nest` runs a
-few and keeps the one with the fewest sheets:
+few (:data:`ATTEMPTS`) and keeps the one with the fewest sheets, the first being
+the packer of old (decreasing area, top-most then left-most spot): never worse than it.
 
-1. decreasing area, top-most then left-most spot (the packer of old: never worse than it);
-2. decreasing area, the spot touching most placed shapes and sheet edges (``contact``);
-3. decreasing area of the smallest enclosing rectangle, ``contact``.
+Then :func:`_drain` empties a light last sheet into the earlier ones: the shapes
+of sheet k and of the last sheet are packed afresh onto one empty sheet, in
+several orders and with several spot scores, on a grid of half the pixel (its
+rasters waste less room around each shape: the conservative raster keeps about
+``gap + 1.9 pixel`` between shapes). A repack that leaves out less area than the
+last sheet holds replaces sheet k, and what it leaves out is the new last sheet;
+once that is empty it is gone.
 
-Then :func:`_drain` empties the last sheet into the earlier ones: the shapes of
-sheet k and of the last sheet are packed afresh onto one empty sheet, in several
-orders and with several spot scores; a repack that holds all of sheet k's shapes
-and more of the last sheet's than before replaces sheet k, and the last sheet keeps
-what is left where it was. Once the last sheet is empty it is gone.
-
-How much work the search does is fixed by the input (a budget of shape placements),
-never by the clock, so the same shapes give the same packing. Every packing keeps
-the raster's guarantee, so whichever is kept, shapes never overlap and keep the gap.
+How much work the search does is fixed by the input (a budget of shape placements
+times rotations), never by the clock, so the same shapes give the same packing.
+Every packing keeps the raster's guarantee, whatever grid a sheet was packed on,
+so shapes never overlap and keep the gap.
 """
 
 from __future__ import annotations
@@ -29,32 +29,31 @@ import numpy as np
 
 from .raster import TOP_LEFT, RasterPacker
 
-#: shape placements the drain may spend (repacks x shapes in a repack)
-DRAIN_BUDGET = 3000
-#: spot scores a repack tries, in this order
+#: packings tried, in this order: (order, spot score for the large shapes); orders
+#: "area" and "box" are by decreasing area and decreasing smallest enclosing rectangle
+ATTEMPTS = (("area", TOP_LEFT),)
+#: what the drain may spend, in shape placements times their rotations over all its repacks
+#: (a repack of the dinosaur's fullest sheet, ~110 templates, is ~1200 of them)
+DRAIN_BUDGET = 4000
+#: the drain works on a last sheet whose rasters take at most this share of it
+LIGHT = 0.3
+#: jittered orders a repack tries after the fixed ones, and how far their areas are scaled
+SHUFFLES = 6
+JITTER = 0.35
+#: spot scores a repack with large shapes tries, in this order
 REPACK_SCORES = ("contact", TOP_LEFT, "box")
+
+#: a spot: (sheet, rotation index, dj, di, grid), grid 0 the packing's, 1 the drain's finer one
+Spot = tuple[int, int, int, int, int]
 
 
 @dataclass(frozen=True)
 class Packing:
-    """Per shape (sheet, rotation index, dj, di), or None for a shape the grid cannot hold;
-    `sheets` counts the packer's sheets (shapes placed alone come after them)."""
+    """Per shape its spot, or None for a shape no grid holds; `sheets` counts the sheets
+    (shapes placed alone come after them)."""
 
-    spots: tuple[tuple[int, int, int, int] | None, ...]
+    spots: tuple[Spot | None, ...]
     sheets: int
-
-    def key(self, cells: np.ndarray) -> tuple[int, float]:
-        """Fewer sheets first; then the most uneven fill (the sum of squared fills: a nearly
-        empty last sheet is the one the drain can empty).
-
-        cells : (n,) raster pixel counts of each shape at its placed rotation, any scale
-        """
-        alone = sum(1 for s in self.spots if s is None)
-        fill = np.zeros(max(1, self.sheets))
-        for i, s in enumerate(self.spots):
-            if s is not None:
-                fill[s[0]] += cells[i]
-        return self.sheets + alone, -float((fill ** 2).sum())
 
     def on(self, sheet: int) -> list[int]:
         """The shapes on `sheet`, in index order."""
@@ -66,11 +65,14 @@ class ShapeRasters:
 
     make : callable(r) -> (mask (mh, mw) bool, x0, y0), the raster at rotation r
     bounds : (pixel count, mh, mw) lower bounds per rotation (to skip sheets before a raster is made)
+    large : whether spot scores other than top-left apply (small shapes just fill holes, and
+      would cost an FFT per spot test where row runs do)
     """
 
-    def __init__(self, make, bounds: list[tuple[int, int, int]]):
+    def __init__(self, make, bounds: list[tuple[int, int, int]], large: bool = True):
         self._make = make
         self.bounds = bounds
+        self.large = large
         self._rasters: dict[int, tuple[np.ndarray, float, float]] = {}
         self._counts: dict[int, int] = {}
         #: what the packer derives from the rasters (transforms, runs, cores): the grid is the same
@@ -89,30 +91,62 @@ class ShapeRasters:
         return self._counts[r]
 
 
-def _cells(shapes: list[ShapeRasters], packing: Packing) -> np.ndarray:
-    return np.array([0 if s is None else shapes[i].count(s[1]) for i, s in enumerate(packing.spots)], float)
+@dataclass(frozen=True)
+class Grid:
+    """The rasters of every shape on one pixel grid of the width x height area."""
+
+    shapes: list[ShapeRasters]
+    width: float
+    height: float
+    pixel: float
+
+    @property
+    def cells(self) -> int:
+        """Pixels of a sheet (as :class:`.raster.RasterPacker` makes it)."""
+        return (max(1, int(math.floor(self.width / self.pixel + 1e-9)))
+                * max(1, int(math.floor(self.height / self.pixel + 1e-9))))
+
+    def packer(self) -> RasterPacker:
+        return RasterPacker(self.width, self.height, self.pixel)
 
 
-def _attempt(shapes: list[ShapeRasters], order, width: float, height: float, pixel: float,
-             score: str) -> Packing:
-    """One first-fit packing of all shapes in `order`."""
-    packer = RasterPacker(width, height, pixel)
-    spots: list = [None] * len(shapes)
+def _shares(grids: list[Grid], packing: Packing) -> np.ndarray:
+    """(sheets,) share of each sheet its shapes' rasters take."""
+    fill = np.zeros(max(1, packing.sheets))
+    for i, s in enumerate(packing.spots):
+        if s is not None:
+            g = grids[s[4]]
+            fill[s[0]] += g.shapes[i].count(s[1]) / g.cells
+    return fill
+
+
+def _key(grids: list[Grid], packing: Packing) -> tuple[int, float]:
+    """Fewer sheets first; then the lighter last sheet (the one the drain may empty)."""
+    alone = sum(1 for s in packing.spots if s is None)
+    return packing.sheets + alone, float(_shares(grids, packing)[-1])
+
+
+def _attempt(grid: Grid, order, score: str, index: int = 0) -> Packing:
+    """One first-fit packing of all shapes in `order` on `grid` (`index` in the spots)."""
+    packer = grid.packer()
+    spots: list = [None] * len(grid.shapes)
     for i in order:
-        spots[i] = packer.place(shapes[i].makers, new_sheet_ok=True, bounds=shapes[i].bounds, score=score,
-                             cache=shapes[i].cache)
+        sh = grid.shapes[i]
+        got = packer.place(sh.makers, new_sheet_ok=True, bounds=sh.bounds,
+                           score=score if sh.large else TOP_LEFT, cache=sh.cache)
+        spots[i] = None if got is None else (*got, index)
     return Packing(tuple(spots), len(packer.sheets))
 
 
-def _one_sheet(shapes: list[ShapeRasters], order, width: float, height: float, pixel: float,
-               score: str) -> dict[int, tuple[int, int, int]]:
+def _one_sheet(grid: Grid, order, score: str) -> dict[int, tuple[int, int, int]]:
     """Shapes of `order` that one empty sheet takes, first fit: shape -> (rotation, dj, di)."""
-    packer = RasterPacker(width, height, pixel)
+    packer = grid.packer()
     packer.add_sheet()
     got = {}
     for i in order:
-        spot = packer.place(shapes[i].makers, new_sheet_ok=False, bounds=shapes[i].bounds, score=score,
-                             cache=shapes[i].cache)
+        sh = grid.shapes[i]
+        spot = packer.place(sh.makers, new_sheet_ok=False, bounds=sh.bounds,
+                            score=score if sh.large else TOP_LEFT, cache=sh.cache)
         if spot is not None:
             got[i] = spot[1:]
     return got
@@ -125,16 +159,31 @@ def _repack_orders(own: list[int], last: list[int], areas, boxes) -> list[list[i
     by_box = sorted(pool, key=lambda i: (-boxes[i], -areas[i], i))
     # the last sheet's shapes first: they take the good spots, sheet k's own fill around them
     last_first = sorted(last, key=lambda i: (-areas[i], i)) + sorted(own, key=lambda i: (-areas[i], i))
+    # then decreasing area, each shape's area scaled by a random factor: shapes of like size trade places
+    rng = np.random.default_rng(len(pool))
+    jittered = [[pool[j] for j in sorted(range(len(pool)), key=lambda j, f=f: (-areas[pool[j]] * f[j], pool[j]))]
+                for f in rng.uniform(1.0 - JITTER, 1.0 + JITTER, (SHUFFLES, len(pool)))]
     out: list[list[int]] = []
-    for o in (by_area, last_first, by_box):
+    for o in (by_area, last_first, by_box, *jittered):
         if o not in out:
             out.append(o)
     return out
 
 
-def _drain(shapes: list[ShapeRasters], best: Packing, areas, boxes, width: float, height: float,
-           pixel: float, budget: int) -> Packing:
-    """`best` with its last sheet emptied into the earlier ones as far as repacks manage.
+class _Budget:
+    """Shape placements times rotations left to the drain."""
+
+    def __init__(self, grid: Grid, left: int):
+        self.grid, self.left = grid, left
+
+    def one_sheet(self, order, score) -> dict[int, tuple[int, int, int]]:
+        self.left -= sum(len(self.grid.shapes[i].bounds) for i in order)
+        return _one_sheet(self.grid, order, score)
+
+
+def _drain(grids: list[Grid], best: Packing, areas, boxes, budget: int) -> Packing:
+    """`best` with its light last sheet emptied into the earlier ones as far as repacks on
+    ``grids[1]`` manage.
 
     A repack of sheet k with the last sheet's shapes is taken when what it leaves out
     has less area than the last sheet had, and one sheet holds it (then it is the new
@@ -142,27 +191,26 @@ def _drain(shapes: list[ShapeRasters], best: Packing, areas, boxes, width: float
     """
     spots = list(best.spots)
     sheets = best.sheets
-    spent = [0]
-
-    def one(order, score):
-        spent[0] += len(order)
-        return _one_sheet(shapes, order, width, height, pixel, score)
-
-    while sheets > 1 and spent[0] < budget:
+    money = _Budget(grids[1], budget)
+    large = [s.large for s in grids[1].shapes]
+    while sheets > 1 and money.left > 0:
         last = sheets - 1
         here = Packing(tuple(spots), sheets)
+        if _shares(grids, here)[last] > LIGHT:
+            break                       # too much to spread over the earlier sheets' holes
         rest = here.on(last)
         left = sum(areas[i] for i in rest)
         step = None
         # the emptiest earlier sheets first: they have the room
         for k in sorted(range(last), key=lambda k: (sum(areas[i] for i in here.on(k)), k)):
-            step = _repack(one, here.on(k), rest, left, areas, boxes, budget - spent[0], spent)
+            step = _repack(money, here.on(k), rest, left, areas, boxes, large)
             if step is not None:
                 got, out = step
                 for i, (r, dj, di) in got.items():
-                    spots[i] = (k, r, dj, di)
+                    spots[i] = (k, r, dj, di, 1)
                 for i, spot in out.items():
-                    spots[i] = (last, *spot) if spot is not None else spots[i]
+                    if spot is not None:
+                        spots[i] = (last, *spot, 1)
                 break
         if step is None:
             break
@@ -171,22 +219,23 @@ def _drain(shapes: list[ShapeRasters], best: Packing, areas, boxes, width: float
     return Packing(tuple(spots), sheets)
 
 
-def _repack(one, own: list[int], rest: list[int], left: float, areas, boxes, budget: int, spent: list[int]):
+def _repack(money: _Budget, own: list[int], rest: list[int], left: float, areas, boxes, large):
     """The repack of sheet k's shapes `own` with the last sheet's `rest` that leaves out least area,
     if less than `left`: (shape -> (rotation, dj, di) on sheet k, shape -> its new spot on the last
     sheet, None where it keeps its spot there), or None."""
-    start = spent[0]
     best = None
+    # small shapes take the top-left spot whatever the score: one score is enough without large ones
+    scores = REPACK_SCORES if any(large[i] for i in own + rest) else (TOP_LEFT,)
     for order in _repack_orders(own, rest, areas, boxes):
-        for score in REPACK_SCORES:
-            if spent[0] - start >= budget:
-                return best
-            got = one(order, score)
+        for score in scores:
+            if money.left <= 0:
+                return None if best is None else best[:2]
+            got = money.one_sheet(order, score)
             out = [i for i in order if i not in got]
             out_area = sum(areas[i] for i in out)
             if out_area >= left - 1e-9 or (best is not None and out_area >= best[2] - 1e-9):
                 continue
-            moved = _fits_last(one, out, rest)
+            moved = _fits_last(money, out, rest)
             if moved is not None:
                 best = (got, moved, out_area)
                 if not out:
@@ -194,36 +243,48 @@ def _repack(one, own: list[int], rest: list[int], left: float, areas, boxes, bud
     return None if best is None else best[:2]
 
 
-def _fits_last(one, out: list[int], rest: list[int]):
+def _fits_last(money: _Budget, out: list[int], rest: list[int]):
     """New spots for `out` on the last sheet: each keeps its own when all were there, else one
     sheet packed afresh; None when one sheet does not take them all."""
     if all(i in rest for i in out):
         return {i: None for i in out}
     for score in REPACK_SCORES:
-        got = one(out, score)
+        got = money.one_sheet(out, score)
         if len(got) == len(out):
             return got
     return None
 
 
-def nest(shapes: list[ShapeRasters], areas, boxes, width: float, height: float, pixel: float,
-         budget: int = DRAIN_BUDGET) -> Packing:
+def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attempts=ATTEMPTS) -> Packing:
     """The packing with the fewest sheets this search finds (see the module's docstring).
 
+    grid : the shapes' rasters the packings use; fine : the same shapes on a finer grid for a
+      light last sheet (spots say which of the two, 0 or 1, their sheet was packed on)
     areas : (n,) float64 shape areas; boxes : (n,) float64 areas of their smallest enclosing rectangles
-    budget : shape placements the drain may spend
+    budget : what the drain may spend (see :data:`DRAIN_BUDGET`)
+    attempts : (order, score) pairs (see :data:`ATTEMPTS`)
     """
-    n = len(shapes)
-    by_area = sorted(range(n), key=lambda i: (-areas[i], i))
-    by_box = sorted(range(n), key=lambda i: (-boxes[i], -areas[i], i))
-    floor = max(1, math.ceil(sum(areas) / (width * height) - 1e-9))
+    n = len(grid.shapes)
+    orders = {"area": sorted(range(n), key=lambda i: (-areas[i], i)),
+              "box": sorted(range(n), key=lambda i: (-boxes[i], -areas[i], i))}
+    floor = max(1, math.ceil(sum(areas) / (grid.width * grid.height) - 1e-9))
+    grids = [grid, fine]
     best: Packing | None = None
     best_key = None
-    for order, score in ((by_area, TOP_LEFT), (by_area, "contact"), (by_box, "contact")):
-        got = _attempt(shapes, order, width, height, pixel, score)
-        key = got.key(_cells(shapes, got))
+    tries = [(grid, order, score, 0) for order, score in attempts]
+    k = 0
+    while k < len(tries):
+        g, order, score, index = tries[k]
+        got = _attempt(g, orders[order], score, index)
+        key = _key(grids, got)
         if best is None or key < best_key:
             best, best_key = got, key
         if best_key[0] <= floor:
             return best                 # no packing has fewer sheets than the area needs
-    return _drain(shapes, best, areas, boxes, width, height, pixel, budget)
+        if k == len(attempts) - 1 and fine is not grid and _shares(grids, best)[-1] <= LIGHT:
+            # a light last sheet may go on the finer grid: its rasters waste less room round each shape
+            tries.append((fine, "area", TOP_LEFT, 1))
+        k += 1
+    if _shares(grids, best)[-1] > LIGHT:
+        return best                     # too much to spread over the earlier sheets' holes
+    return _drain(grids, best, areas, boxes, budget)

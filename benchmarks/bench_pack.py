@@ -1,0 +1,126 @@
+"""Packing alone (issue 9): pages and seconds of `layout.pack` on outlines captured from `fab`.
+
+    python benchmarks/bench_pack.py capture MESH HEIGHT OUT.npz [KEY=VALUE ...]
+    python benchmarks/bench_pack.py [--code DIR] OUTLINES.npz ...
+
+`capture` runs the fabrication (profile a4-print, model.height=HEIGHT, more profile keys as
+KEY=VALUE; PAPERTEMPLATES_OPTIMIZE_STEPS=N for a fixed optimizer run) and saves what the
+layout step gets: each template's footprint (faces and tabs, paper mm), the printable area,
+the gap and the origin. The second form packs saved outlines and prints the pages, the
+seconds `pack` took, the share of a sheet the outlines' area makes and each sheet's fill
+(true areas); it checks every placement with shapely on the real outlines (inside the area,
+no two closer than the gap) and fails loudly if one is wrong. ``--code DIR`` imports
+`papertemplates` from DIR instead (e.g. an older commit: ``git archive COMMIT papertemplates
+| tar -x -C DIR``), for before/after numbers. Prints numbers, asserts nothing else.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def load_outlines(path) -> tuple[list[np.ndarray], float, float, float, tuple[float, float]]:
+    """(footprints [(n_i, 2) float64], width, height, gap, origin) saved by `capture`."""
+    with np.load(path) as d:
+        shapes = [np.asarray(d[f"s{i}"], dtype=np.float64) for i in range(int(d["n"]))]
+        return shapes, float(d["width"]), float(d["height"]), float(d["gap"]), (float(d["origin"][0]),
+                                                                                float(d["origin"][1]))
+
+
+def save_outlines(path, shapes, width, height, gap, origin) -> None:
+    np.savez_compressed(path, n=len(shapes), width=width, height=height, gap=gap, origin=np.asarray(origin),
+                        **{f"s{i}": np.asarray(s, dtype=np.float64) for i, s in enumerate(shapes)})
+
+
+def placement_problems(shapes, placed, width, height, gap, origin) -> tuple[list[str], dict]:
+    """What is wrong with a packing, checked on the true outlines; and the polygons per sheet."""
+    import shapely
+
+    problems, by_sheet = [], {}
+    for i, (p, s) in enumerate(zip(placed, shapes)):
+        q = p.apply(s)
+        if (q[:, 0].min() < origin[0] - 1e-9 or q[:, 0].max() > origin[0] + width + 1e-9
+                or q[:, 1].min() < origin[1] - 1e-9 or q[:, 1].max() > origin[1] + height + 1e-9):
+            problems.append(f"shape {i} leaves the area")
+        by_sheet.setdefault(p.sheet, []).append((i, shapely.make_valid(shapely.Polygon(q))))
+    for group in by_sheet.values():
+        for a in range(len(group)):
+            for b in range(a + 1, len(group)):
+                d = group[a][1].distance(group[b][1])
+                if d < gap * (1 - 1e-6):
+                    problems.append(f"shapes {group[a][0]} and {group[b][0]} are {d:.3f} apart (gap {gap})")
+    return problems, by_sheet
+
+
+def capture(mesh_path: str, height: str, out: str, keys: list[str]) -> None:
+    sys.path.insert(0, str(ROOT))
+    from papertemplates.config import load_profile
+    from papertemplates.fabricate import build
+    from papertemplates.mesh import load_mesh
+
+    profile = load_profile("a4-print", [f"model.height={height}", *keys])
+    seen = {}
+    real = build.pack
+
+    def spy(shapes, width, height, **kw):
+        seen.update(shapes=[np.asarray(s, dtype=np.float64) for s in shapes], width=width, height=height, kw=kw)
+        return real(shapes, width, height, **kw)
+
+    build.pack = spy
+    try:
+        result = build.fabricate(load_mesh(mesh_path), profile)
+    finally:
+        build.pack = real
+    kw = seen["kw"]
+    save_outlines(out, seen["shapes"], seen["width"], seen["height"], kw["gap"], kw["origin"])
+    print(f"{out}: {len(seen['shapes'])} templates, {len(result.fabrication.sheets)} sheets in fab")
+
+
+def measure(paths: list[str], code: str | None) -> None:
+    sys.path.insert(0, str(Path(code).resolve()) if code else str(ROOT))
+    import shapely
+
+    from papertemplates.layout import pack
+
+    print(f"papertemplates from {Path(sys.modules['papertemplates.layout'].__file__).parent.parent}")
+    for path in paths:
+        shapes, w, h, gap, origin = load_outlines(path)
+        t = time.perf_counter()
+        placed = pack(shapes, w, h, gap=gap, origin=origin)
+        dt = time.perf_counter() - t
+        problems, by_sheet = placement_problems(shapes, placed, w, h, gap, origin)
+        if problems:
+            raise SystemExit(f"{path}: {len(problems)} bad placements, e.g. {problems[0]}")
+        area = sum(shapely.make_valid(shapely.Polygon(s)).area for s in shapes) / (w * h)
+        fills = [sum(g.area for _, g in by_sheet[k]) / (w * h) for k in sorted(by_sheet)]
+        print(f"{os.path.basename(path)}: {len(shapes)} outlines, {len(by_sheet)} pages, {dt:.2f} s, "
+              f"area {area:.2f} sheets, fill per sheet {' '.join(f'{100 * f:.0f}%' for f in fills)}")
+
+
+def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "capture":
+        ap = argparse.ArgumentParser(prog="bench_pack.py capture")
+        ap.add_argument("mesh")
+        ap.add_argument("height")
+        ap.add_argument("out")
+        ap.add_argument("keys", nargs="*")
+        a = ap.parse_args(sys.argv[2:])
+        capture(a.mesh, a.height, a.out, a.keys)
+        return
+    ap = argparse.ArgumentParser(prog="bench_pack.py")
+    ap.add_argument("--code", help="import papertemplates from this folder instead")
+    ap.add_argument("outlines", nargs="+")
+    a = ap.parse_args()
+    measure(a.outlines, a.code)
+
+
+if __name__ == "__main__":
+    main()
