@@ -201,45 +201,50 @@ def _drain(grids: list[Grid], best: Packing, areas, boxes, budget: int) -> Packi
         rest = here.on(last)
         left = sum(areas[i] for i in rest)
         step = None
-        # the emptiest earlier sheets first: they have the room
-        for k in sorted(range(last), key=lambda k: (sum(areas[i] for i in here.on(k)), k)):
-            step = _repack(money, here.on(k), rest, left, areas, boxes, large)
+        # each order on every earlier sheet before the next order; the emptiest sheets first
+        ks = sorted(range(last), key=lambda k: (sum(areas[i] for i in here.on(k)), k))
+        orders = {k: _repack_orders(here.on(k), rest, areas, boxes) for k in ks}
+        for v in range(max(len(o) for o in orders.values())):
+            for k in ks:
+                if v < len(orders[k]) and money.left > 0:
+                    step = _repack(money, orders[k][v], here.on(k), rest, left, areas, large)
+                    if step is not None:
+                        break
             if step is not None:
-                got, out = step
-                for i, (r, dj, di) in got.items():
-                    spots[i] = (k, r, dj, di, 1)
-                for i, spot in out.items():
-                    if spot is not None:
-                        spots[i] = (last, *spot, 1)
                 break
         if step is None:
             break
+        got, out = step
+        for i, (r, dj, di) in got.items():
+            spots[i] = (k, r, dj, di, 1)
+        for i, spot in out.items():
+            if spot is not None:
+                spots[i] = (last, *spot, 1)
         if not Packing(tuple(spots), sheets).on(last):
             sheets -= 1                 # the last sheet is empty: it is no more
     return Packing(tuple(spots), sheets)
 
 
-def _repack(money: _Budget, own: list[int], rest: list[int], left: float, areas, boxes, large):
-    """The repack of sheet k's shapes `own` with the last sheet's `rest` that leaves out least area,
-    if less than `left`: (shape -> (rotation, dj, di) on sheet k, shape -> its new spot on the last
-    sheet, None where it keeps its spot there), or None."""
+def _repack(money: _Budget, order: list[int], own: list[int], rest: list[int], left: float, areas, large):
+    """The repack of sheet k's shapes `own` with the last sheet's `rest`, in `order`, that leaves
+    out least area, if less than `left`: (shape -> (rotation, dj, di) on sheet k, shape -> its new
+    spot on the last sheet, None where it keeps its spot there), or None."""
     best = None
     # small shapes take the top-left spot whatever the score: one score is enough without large ones
-    scores = REPACK_SCORES if any(large[i] for i in own + rest) else (TOP_LEFT,)
-    for order in _repack_orders(own, rest, areas, boxes):
-        for score in scores:
-            if money.left <= 0:
-                return None if best is None else best[:2]
-            got = money.one_sheet(order, score)
-            out = [i for i in order if i not in got]
-            out_area = sum(areas[i] for i in out)
-            if out_area >= left - 1e-9 or (best is not None and out_area >= best[2] - 1e-9):
-                continue
-            moved = _fits_last(money, out, rest)
-            if moved is not None:
-                best = (got, moved, out_area)
-                if not out:
-                    return best[:2]     # the whole last sheet moved: nothing beats that
+    scores = REPACK_SCORES if any(large[i] for i in order) else (TOP_LEFT,)
+    for score in scores:
+        if money.left <= 0:
+            break
+        got = money.one_sheet(order, score)
+        out = [i for i in order if i not in got]
+        out_area = sum(areas[i] for i in out)
+        if out_area >= left - 1e-9 or (best is not None and out_area >= best[2] - 1e-9):
+            continue
+        moved = _fits_last(money, out, rest)
+        if moved is not None:
+            best = (got, moved, out_area)
+            if not out:
+                break                   # the whole last sheet moved: nothing beats that
     return None if best is None else best[:2]
 
 
