@@ -1,0 +1,119 @@
+"""The packing search on real template outlines: the guarantee (checked on the true geometry),
+the pages it reaches, determinism, and what the spot scores and the drain do."""
+
+import math
+import os
+
+import numpy as np
+import pytest
+import shapely
+
+from papertemplates.layout import pack, search
+from papertemplates.layout.raster import RasterPacker
+
+OUTLINES = os.path.join(os.path.dirname(__file__), "data", "outlines")
+
+
+def _load(name):
+    with np.load(os.path.join(OUTLINES, name)) as d:
+        shapes = [np.asarray(d[f"s{i}"], dtype=np.float64) for i in range(int(d["n"]))]
+        return shapes, float(d["width"]), float(d["height"]), float(d["gap"]), tuple(map(float, d["origin"]))
+
+
+@pytest.fixture(scope="module")
+def bunny():
+    shapes, w, h, gap, origin = _load("bunny-200mm-steps2000.npz")
+    return shapes, w, h, gap, origin, pack(shapes, w, h, gap=gap, origin=origin)
+
+
+@pytest.fixture(scope="module")
+def dino():
+    shapes, w, h, gap, origin = _load("dino-200mm.npz")
+    return shapes, w, h, gap, origin, pack(shapes, w, h, gap=gap, origin=origin)
+
+
+def _problems(shapes, placed, w, h, gap, origin):
+    """Shapes outside the area, and pairs on one sheet closer than the gap, on the true outlines."""
+    bad = []
+    by_sheet = {}
+    for i, (p, s) in enumerate(zip(placed, shapes)):
+        q = p.apply(s)
+        if (q[:, 0].min() < origin[0] - 1e-9 or q[:, 0].max() > origin[0] + w + 1e-9
+                or q[:, 1].min() < origin[1] - 1e-9 or q[:, 1].max() > origin[1] + h + 1e-9):
+            bad.append(("outside", i))
+        by_sheet.setdefault(p.sheet, []).append((i, shapely.make_valid(shapely.Polygon(q))))
+    for group in by_sheet.values():
+        geoms = [g for _, g in group]
+        tree = shapely.STRtree(geoms)
+        # every pair nearer than the gap (a hair less: float noise on touching rasters' shapes)
+        a, b = tree.query(geoms, predicate="dwithin", distance=gap * (1 - 1e-6))
+        bad.extend(("near", group[x][0], group[y][0]) for x, y in zip(a, b) if x < y)
+    return bad, by_sheet
+
+
+def test_dino_outlines_keep_the_gap_inside_the_area_on_two_pages(dino):
+    shapes, w, h, gap, origin, placed = dino
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == []
+    # the packer of commit a4c11b7 needed 3 pages for these 193 outlines
+    assert len(by_sheet) == 2
+    assert sorted(by_sheet) == [0, 1]
+    assert sum(len(g) for g in by_sheet.values()) == len(shapes)
+
+
+def test_bunny_big_templates_keep_the_gap_and_no_more_pages_than_before(bunny):
+    shapes, w, h, gap, origin, placed = bunny
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == []
+    # 34 templates of up to 20 % of a sheet: 6 pages, as the packer of a4c11b7 (issue 9 asks 5)
+    assert len(by_sheet) == 6
+
+
+def test_rotations_stay_proper_turns(bunny):
+    shapes, *_, placed = bunny
+    for p, s in zip(placed, shapes):
+        q = p.apply(s)
+        assert shapely.Polygon(q).area == pytest.approx(shapely.Polygon(s).area, rel=1e-9)
+        assert 0.0 <= p.rotation < 2 * math.pi
+
+
+def test_same_outlines_same_packing(bunny):
+    shapes, w, h, gap, origin, placed = bunny
+    again = pack(shapes, w, h, gap=gap, origin=origin)
+    assert again == placed
+
+
+def test_the_drain_on_the_finer_grid_is_what_saves_the_dinos_third_page(monkeypatch):
+    shapes, w, h, gap, origin = _load("dino-200mm.npz")
+    monkeypatch.setattr(search, "LIGHT", -1.0)      # no last sheet is light: one packing, no drain
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 3
+
+
+def _packer_with_notch():
+    """A 10 x 10 pixel sheet whose lower half is occupied but for a 2 x 2 notch at columns 6-7."""
+    packer = RasterPacker(10.0, 10.0, 1.0)
+    s = packer.add_sheet()
+    block = np.ones((5, 10), dtype=bool)
+    block[0:2, 6:8] = False
+    packer._fill(s, block, 5, 0)
+    return packer
+
+
+def test_contact_score_puts_a_square_into_the_notch():
+    square = np.ones((2, 2), dtype=bool)
+    # top-left: the sheet's corner; contact: the notch, touching three sides (6 ring pixels, not 4)
+    assert _packer_with_notch().place([square], new_sheet_ok=False) == (0, 0, 0, 0)
+    assert _packer_with_notch().place([square], new_sheet_ok=False, score="contact") == (0, 0, 5, 6)
+
+
+def test_box_score_keeps_the_occupied_box():
+    square = np.ones((2, 2), dtype=bool)
+    # the occupied box is the lower half: the notch adds nothing to it, the corner doubles it
+    assert _packer_with_notch().place([square], new_sheet_ok=False, score="box") == (0, 0, 5, 6)
+
+
+def test_unknown_score_is_refused():
+    with pytest.raises(ValueError, match="score"):
+        _packer_with_notch().place([np.ones((1, 1), dtype=bool)], score="nearest")
