@@ -1,9 +1,9 @@
 """Packing alone (issue 9): pages and seconds of `layout.pack` on outlines captured from `fab`.
 
-    python benchmarks/bench_pack.py capture MESH HEIGHT OUT.npz [KEY=VALUE ...]
+    python benchmarks/bench_pack.py capture [--profile a4-print] MESH HEIGHT OUT.npz [KEY=VALUE ...]
     python benchmarks/bench_pack.py [--code DIR] OUTLINES.npz ...
 
-`capture` runs the fabrication (profile a4-print, model.height=HEIGHT, more profile keys as
+`capture` runs the fabrication (profile a4-print or --profile, model.height=HEIGHT, more profile keys as
 KEY=VALUE; PAPERTEMPLATES_OPTIMIZE_STEPS=N for a fixed optimizer run) and saves what the
 layout step gets: each template's footprint (faces and tabs, paper mm), the printable area,
 the gap and the origin. The second form packs saved outlines and prints the pages, the
@@ -60,13 +60,13 @@ def placement_problems(shapes, placed, width, height, gap, origin) -> tuple[list
     return problems, by_sheet
 
 
-def capture(mesh_path: str, height: str, out: str, keys: list[str]) -> None:
+def capture(mesh_path: str, height: str, out: str, keys: list[str], profile_name: str = "a4-print") -> None:
     sys.path.insert(0, str(ROOT))
     from papertemplates.config import load_profile
     from papertemplates.fabricate import build
     from papertemplates.mesh import load_mesh
 
-    profile = load_profile("a4-print", [f"model.height={height}", *keys])
+    profile = load_profile(profile_name, [f"model.height={height}", *keys])
     seen = {}
     real = build.pack
 
@@ -112,8 +112,9 @@ def main() -> None:
         ap.add_argument("height")
         ap.add_argument("out")
         ap.add_argument("keys", nargs="*")
+        ap.add_argument("--profile", default="a4-print")
         a = ap.parse_args(sys.argv[2:])
-        capture(a.mesh, a.height, a.out, a.keys)
+        capture(a.mesh, a.height, a.out, a.keys, a.profile)
         return
     ap = argparse.ArgumentParser(prog="bench_pack.py")
     ap.add_argument("--code", help="import papertemplates from this folder instead")

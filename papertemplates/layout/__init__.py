@@ -24,7 +24,7 @@ from .raster import candidate_angles, grown, rasterise, rasterise_triangles
 PIXEL_FRACTION = 1.0 / 160.0
 #: shapes whose smallest enclosing rectangle covers this share of the area get 24 rotations
 LARGE_SHARE = 0.08
-#: ... this share, 12
+#: ... this share take the spot scores of the search (smaller ones the top-left spot)
 MIDDLE_SHARE = 0.02
 
 
@@ -149,9 +149,11 @@ def _pack_shapes(geoms, points, width, height, gap, rotate, origin, pixel, keep=
 def _angles(i, geom, pts, width, height, rotate) -> tuple[list[float], float]:
     """Shape i's candidate rotations (radians) and the area of its smallest enclosing rectangle.
 
-    Large shapes get a turn every 15 degrees, middling ones every 30: a sprawling
-    template nests into another's concavities only at the right angle, and its
-    rasters are few against the many small ones (those keep the quarter turns).
+    Large shapes get a turn every 15 degrees as well: a sprawling template nests into
+    another's concavities only at the right angle, and they are few. The others keep
+    the fit and rectangle orientations with their quarter turns and four spread angles
+    (more for middling shapes too turned a fragile template where a cutter's 0.1 mm
+    steps run the blade along a flat fold: docs/optimize.md, "Packing").
     """
     import shapely
 
@@ -163,7 +165,7 @@ def _angles(i, geom, pts, width, height, rotate) -> tuple[list[float], float]:
     if not rotate:
         return [0.0], box
     share = box / (width * height)
-    extra = 24 if share >= LARGE_SHARE else 12 if share >= MIDDLE_SHARE else 4
+    extra = 24 if share >= LARGE_SHARE else 4
     return candidate_angles(geom, fit, extra=extra), box
 
 
