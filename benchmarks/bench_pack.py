@@ -93,15 +93,15 @@ def measure(paths: list[str], code: str | None) -> None:
     print(f"papertemplates from {Path(sys.modules['papertemplates.layout'].__file__).parent.parent}")
     for path in paths:
         shapes, w, h, gap, origin = load_outlines(path)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         placed = pack(shapes, w, h, gap=gap, origin=origin)
-        dt = time.perf_counter() - t
+        dt, dc = time.perf_counter() - t, time.process_time() - c
         problems, by_sheet = placement_problems(shapes, placed, w, h, gap, origin)
         if problems:
             raise SystemExit(f"{path}: {len(problems)} bad placements, e.g. {problems[0]}")
         area = sum(shapely.make_valid(shapely.Polygon(s)).area for s in shapes) / (w * h)
         fills = [sum(g.area for _, g in by_sheet[k]) / (w * h) for k in sorted(by_sheet)]
-        print(f"{os.path.basename(path)}: {len(shapes)} outlines, {len(by_sheet)} pages, {dt:.2f} s, "
+        print(f"{os.path.basename(path)}: {len(shapes)} outlines, {len(by_sheet)} pages, {dt:.2f} s ({dc:.2f} s CPU), "
               f"area {area:.2f} sheets, fill per sheet {' '.join(f'{100 * f:.0f}%' for f in fills)}")
 
 

@@ -96,12 +96,27 @@ def test_same_outlines_same_packing(bunny):
     assert again == placed
 
 
-def test_the_drain_on_the_finer_grid_is_what_saves_the_fifth_page(monkeypatch):
+def test_the_finer_grid_for_a_light_last_sheet_is_what_saves_the_fifth_page(monkeypatch):
     shapes, w, h, gap, origin = _load("bunny-150mm-cutter-steps10.npz")
     monkeypatch.setattr(search, "LIGHT", -1.0)      # no last sheet is light: one packing, no drain
     placed = pack(shapes, w, h, gap=gap, origin=origin)
     bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
     assert bad == [] and len(by_sheet) == 5
+
+
+def test_the_drain_empties_last_sheets_into_earlier_ones(monkeypatch):
+    # six 3 x 3 pixel squares, one per sheet of 10 x 10 pixels: the drain repacks them onto one
+    square = np.ones((3, 3), dtype=bool)
+    shapes = [search.ShapeRasters(lambda r: (square, 0.0, 0.0), [(9, 3, 3)], large=False) for _ in range(6)]
+    grid = search.Grid(shapes, 10.0, 10.0, 1.0)
+    alone = search.Packing(tuple((k, 0, 0, 0, 0) for k in range(6)), 6)
+    monkeypatch.setattr(search, "LIGHT", 1.0)      # every last sheet is light
+    got = search._drain([grid, grid], alone, [9.0] * 6, [9.0] * 6, budget=10 ** 6)
+    assert got.sheets == 1 and got.on(0) == list(range(6))
+    cover = np.zeros((10, 10), dtype=int)
+    for _sheet, _r, dj, di, _grid in got.spots:
+        cover[dj:dj + 3, di:di + 3] += 1
+    assert cover.max() == 1 and cover.sum() == 54
 
 
 def _packer_with_notch():

@@ -34,9 +34,12 @@ from .raster import TOP_LEFT, RasterPacker
 ATTEMPTS = (("area", TOP_LEFT),)
 #: what the drain may spend, in shape placements times their rotations over all its repacks
 #: (a repack of the dinosaur's fullest sheet, ~110 templates, is ~1200 of them)
-DRAIN_BUDGET = 4000
-#: the drain works on a last sheet whose rasters take at most this share of it
-LIGHT = 0.3
+DRAIN_BUDGET = 2000
+#: a last sheet is light, worth the finer grid and the drain, when its rasters take at most this
+#: share of all sheets' rasters: the finer grid saves ~11 % of the rasters' area (bunny, dinosaur),
+#: so a last sheet of more than about half that saving rarely goes (measured: the cutter bunny's
+#: 12.6 % of a sheet against 2.5 sheets of rasters went; the dinosaur's 19 % against 1.8 did not)
+LIGHT = 0.06
 #: jittered orders a repack tries after the fixed ones, and how far their areas are scaled
 SHUFFLES = 6
 JITTER = 0.35
@@ -120,6 +123,11 @@ def _shares(grids: list[Grid], packing: Packing) -> np.ndarray:
     return fill
 
 
+def _light(shares: np.ndarray) -> bool:
+    """Whether the last of these sheets' raster shares is light (see :data:`LIGHT`)."""
+    return len(shares) > 1 and shares[-1] <= LIGHT * shares.sum()
+
+
 def _key(grids: list[Grid], packing: Packing) -> tuple[int, float]:
     """Fewer sheets first; then the lighter last sheet (the one the drain may empty)."""
     alone = sum(1 for s in packing.spots if s is None)
@@ -196,7 +204,7 @@ def _drain(grids: list[Grid], best: Packing, areas, boxes, budget: int) -> Packi
     while sheets > 1 and money.left > 0:
         last = sheets - 1
         here = Packing(tuple(spots), sheets)
-        if _shares(grids, here)[last] > LIGHT:
+        if not _light(_shares(grids, here)):
             break                       # too much to spread over the earlier sheets' holes
         rest = here.on(last)
         left = sum(areas[i] for i in rest)
@@ -286,10 +294,10 @@ def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attem
             best, best_key = got, key
         if best_key[0] <= floor:
             return best                 # no packing has fewer sheets than the area needs
-        if k == len(attempts) - 1 and fine is not grid and _shares(grids, best)[-1] <= LIGHT:
+        if k == len(attempts) - 1 and fine is not grid and _light(_shares(grids, best)):
             # a light last sheet may go on the finer grid: its rasters waste less room round each shape
             tries.append((fine, "area", TOP_LEFT, 1))
         k += 1
-    if _shares(grids, best)[-1] > LIGHT:
+    if not _light(_shares(grids, best)):
         return best                     # too much to spread over the earlier sheets' holes
     return _drain(grids, best, areas, boxes, budget)
