@@ -2,17 +2,18 @@
 
 One packing (:func:`_attempt`) places shapes one by one, each on the first sheet
 where one of its rotations fits (:class:`.raster.RasterPacker`). What it gives
-depends on the order and on the spot chosen on a sheet, so :func:`nest` runs a
-few (:data:`ATTEMPTS`) and keeps the one with the fewest sheets, the first being
-the packer of old (decreasing area, top-most then left-most spot): never worse than it.
+depends on the order and on the spot chosen on a sheet, so :func:`nest` runs
+:data:`ATTEMPTS` (by default only the packer of old: decreasing area, top-most then
+left-most spot, so the search is never worse than it) and keeps the fewest sheets.
 
-Then :func:`_drain` empties a light last sheet into the earlier ones: the shapes
-of sheet k and of the last sheet are packed afresh onto one empty sheet, in
-several orders and with several spot scores, on a grid of half the pixel (its
-rasters waste less room around each shape: the conservative raster keeps about
-``gap + 1.9 pixel`` between shapes). A repack that leaves out less area than the
-last sheet holds replaces sheet k, and what it leaves out is the new last sheet;
-once that is empty it is gone.
+A light last sheet (:data:`LIGHT`) may vanish on a grid of half the pixel, whose
+rasters waste less room around each shape (the conservative raster keeps about
+``gap + 1.9 pixel`` between shapes): the shapes are packed once more on it. Then
+:func:`_drain` empties a still light last sheet into the earlier ones: the shapes
+of sheet k and of the last sheet are packed afresh onto one empty sheet of the
+finer grid, in several orders and with several spot scores. A repack that leaves
+out less area than the last sheet holds replaces sheet k, and what it leaves out
+is the new last sheet; once that is empty it is gone.
 
 How much work the search does is fixed by the input (a budget of shape placements
 times rotations), never by the clock, so the same shapes give the same packing.
@@ -36,9 +37,9 @@ ATTEMPTS = (("area", TOP_LEFT),)
 #: (a repack of the dinosaur's fullest sheet, ~110 templates, is ~1200 of them)
 DRAIN_BUDGET = 2000
 #: a last sheet is light, worth the finer grid and the drain, when its rasters take at most this
-#: share of all sheets' rasters: the finer grid saves ~11 % of the rasters' area (bunny, dinosaur),
-#: so a last sheet of more than about half that saving rarely goes (measured: the cutter bunny's
-#: 12.6 % of a sheet against 2.5 sheets of rasters went; the dinosaur's 19 % against 1.8 did not)
+#: share of all sheets' rasters: the finer grid saves 6-12 % of the rasters' area (bunny, dinosaur),
+#: so a heavier last sheet rarely goes (measured: the cutter bunny's 12.6 % of a sheet against
+#: 2.5 sheets of rasters went; the dinosaur's 19 % against 1.8 did not)
 LIGHT = 0.06
 #: jittered orders a repack tries after the fixed ones, and how far their areas are scaled
 SHUFFLES = 6
