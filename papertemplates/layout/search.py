@@ -170,7 +170,8 @@ def _repack_orders(own: list[int], last: list[int], areas, boxes) -> list[list[i
     last_first = sorted(last, key=lambda i: (-areas[i], i)) + sorted(own, key=lambda i: (-areas[i], i))
     # then decreasing area, each shape's area scaled by a random factor: shapes of like size trade places
     rng = np.random.default_rng(len(pool))
-    jittered = [[pool[j] for j in sorted(range(len(pool)), key=lambda j, f=f: (-areas[pool[j]] * f[j], pool[j]))]
+    weights = np.asarray([areas[i] for i in pool], dtype=np.float64)
+    jittered = [[pool[j] for j in np.lexsort((np.asarray(pool), -weights * f)).tolist()]
                 for f in rng.uniform(1.0 - JITTER, 1.0 + JITTER, (SHUFFLES, len(pool)))]
     out: list[list[int]] = []
     for o in (by_area, last_first, by_box, *jittered):
@@ -283,22 +284,22 @@ def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attem
               "box": sorted(range(n), key=lambda i: (-boxes[i], -areas[i], i))}
     floor = max(1, math.ceil(sum(areas) / (grid.width * grid.height) - 1e-9))
     grids = [grid, fine]
-    best: Packing | None = None
-    best_key = None
     tries = [(grid, order, score, 0) for order, score in attempts]
+    best = _attempt(grid, orders[tries[0][1]], tries[0][2], 0)
+    best_key = _key(grids, best)
     k = 0
-    while k < len(tries):
-        g, order, score, index = tries[k]
-        got = _attempt(g, orders[order], score, index)
-        key = _key(grids, got)
-        if best is None or key < best_key:
-            best, best_key = got, key
-        if best_key[0] <= floor:
-            return best                 # no packing has fewer sheets than the area needs
+    while best_key[0] > floor:          # no packing has fewer sheets than the area needs
         if k == len(attempts) - 1 and fine is not grid and _light(_shares(grids, best)):
             # a light last sheet may go on the finer grid: its rasters waste less room round each shape
             tries.append((fine, "area", TOP_LEFT, 1))
         k += 1
-    if not _light(_shares(grids, best)):
-        return best                     # too much to spread over the earlier sheets' holes
+        if k >= len(tries):
+            break
+        g, order, score, index = tries[k]
+        got = _attempt(g, orders[order], score, index)
+        key = _key(grids, got)
+        if key < best_key:
+            best, best_key = got, key
+    if best_key[0] <= floor or not _light(_shares(grids, best)):
+        return best                     # done, or too much to spread over the earlier sheets' holes
     return _drain(grids, best, areas, boxes, budget)
