@@ -1,0 +1,305 @@
+"""Which order and which spot: the search over first-fit packings that keeps the fewest sheets.
+
+One packing (:func:`_attempt`) places shapes one by one, each on the first sheet
+where one of its rotations fits (:class:`.raster.RasterPacker`). What it gives
+depends on the order and on the spot chosen on a sheet, so :func:`nest` runs
+:data:`ATTEMPTS` (by default only the packer of old: decreasing area, top-most then
+left-most spot, so the search is never worse than it) and keeps the fewest sheets.
+
+A light last sheet (:data:`LIGHT`) may vanish on a grid of half the pixel, whose
+rasters waste less room around each shape (the conservative raster keeps about
+``gap + 1.9 pixel`` between shapes): the shapes are packed once more on it. Then
+:func:`_drain` empties a still light last sheet into the earlier ones: the shapes
+of sheet k and of the last sheet are packed afresh onto one empty sheet of the
+finer grid, in several orders and with several spot scores. A repack that leaves
+out less area than the last sheet holds replaces sheet k, and what it leaves out
+is the new last sheet; once that is empty it is gone.
+
+How much work the search does is fixed by the input (a budget of shape placements
+times rotations), never by the clock, so the same shapes give the same packing.
+Every packing keeps the raster's guarantee, whatever grid a sheet was packed on,
+so shapes never overlap and keep the gap.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .raster import TOP_LEFT, RasterPacker
+
+#: packings tried, in this order: (order, spot score for the large shapes); orders
+#: "area" and "box" are by decreasing area and decreasing smallest enclosing rectangle
+ATTEMPTS = (("area", TOP_LEFT),)
+#: what the drain may spend, in shape placements times their rotations over all its repacks
+#: (a repack of the dinosaur's fullest sheet, ~110 templates, is ~1200 of them)
+DRAIN_BUDGET = 2000
+#: a last sheet is light, worth the finer grid and the drain, when its rasters take at most this
+#: share of all sheets' rasters: the finer grid saves 6-12 % of the rasters' area (bunny, dinosaur),
+#: so a heavier last sheet rarely goes (measured: the cutter bunny's 12.6 % of a sheet against
+#: 2.5 sheets of rasters went; the dinosaur's 19 % against 1.8 did not)
+LIGHT = 0.06
+#: jittered orders a repack tries after the fixed ones, and how far their areas are scaled
+SHUFFLES = 6
+JITTER = 0.35
+#: spot scores a repack with large shapes tries, in this order
+REPACK_SCORES = ("contact", TOP_LEFT, "box")
+
+#: a spot: (sheet, rotation index, dj, di, grid), grid 0 the packing's, 1 the drain's finer one
+Spot = tuple[int, int, int, int, int]
+
+
+@dataclass(frozen=True)
+class Packing:
+    """Per shape its spot, or None for a shape no grid holds; `sheets` counts the sheets
+    (shapes placed alone come after them)."""
+
+    spots: tuple[Spot | None, ...]
+    sheets: int
+
+    def on(self, sheet: int) -> list[int]:
+        """The shapes on `sheet`, in index order."""
+        return [i for i, s in enumerate(self.spots) if s is not None and s[0] == sheet]
+
+
+class ShapeRasters:
+    """One shape's rotations and their rasters, made on first use and shared by every packing.
+
+    make : callable(r) -> (mask (mh, mw) bool, x0, y0), the raster at rotation r
+    bounds : (pixel count, mh, mw) lower bounds per rotation (to skip sheets before a raster is made)
+    large : whether spot scores other than top-left apply (small shapes just fill holes, and
+      would cost an FFT per spot test where row runs do)
+    """
+
+    def __init__(self, make, bounds: list[tuple[int, int, int]], large: bool = True):
+        self._make = make
+        self.bounds = bounds
+        self.large = large
+        self._rasters: dict[int, tuple[np.ndarray, float, float]] = {}
+        self._counts: dict[int, int] = {}
+        #: what the packer derives from the rasters (transforms, runs, cores): the grid is the same
+        self.cache: dict = {}
+        self.makers = [lambda r=r: self.raster(r)[0] for r in range(len(bounds))]
+
+    def raster(self, r: int) -> tuple[np.ndarray, float, float]:
+        if r not in self._rasters:
+            self._rasters[r] = self._make(r)
+        return self._rasters[r]
+
+    def count(self, r: int) -> int:
+        """Pixels of the raster at rotation r."""
+        if r not in self._counts:
+            self._counts[r] = int(self.raster(r)[0].sum())
+        return self._counts[r]
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The rasters of every shape on one pixel grid of the width x height area."""
+
+    shapes: list[ShapeRasters]
+    width: float
+    height: float
+    pixel: float
+
+    @property
+    def cells(self) -> int:
+        """Pixels of a sheet (as :class:`.raster.RasterPacker` makes it)."""
+        return (max(1, int(math.floor(self.width / self.pixel + 1e-9)))
+                * max(1, int(math.floor(self.height / self.pixel + 1e-9))))
+
+    def packer(self) -> RasterPacker:
+        return RasterPacker(self.width, self.height, self.pixel)
+
+
+def _shares(grids: list[Grid], packing: Packing) -> np.ndarray:
+    """(sheets,) share of each sheet its shapes' rasters take."""
+    fill = np.zeros(max(1, packing.sheets))
+    for i, s in enumerate(packing.spots):
+        if s is not None:
+            g = grids[s[4]]
+            fill[s[0]] += g.shapes[i].count(s[1]) / g.cells
+    return fill
+
+
+def _light(shares: np.ndarray) -> bool:
+    """Whether the last of these sheets' raster shares is light (see :data:`LIGHT`)."""
+    return len(shares) > 1 and shares[-1] <= LIGHT * shares.sum()
+
+
+def _key(grids: list[Grid], packing: Packing) -> tuple[int, float]:
+    """Fewer sheets first; then the lighter last sheet (the one the drain may empty)."""
+    alone = sum(1 for s in packing.spots if s is None)
+    return packing.sheets + alone, float(_shares(grids, packing)[-1])
+
+
+def _attempt(grid: Grid, order, score: str, index: int = 0) -> Packing:
+    """One first-fit packing of all shapes in `order` on `grid` (`index` in the spots)."""
+    packer = grid.packer()
+    spots: list = [None] * len(grid.shapes)
+    for i in order:
+        sh = grid.shapes[i]
+        got = packer.place(sh.makers, new_sheet_ok=True, bounds=sh.bounds,
+                           score=score if sh.large else TOP_LEFT, cache=sh.cache)
+        spots[i] = None if got is None else (*got, index)
+    return Packing(tuple(spots), len(packer.sheets))
+
+
+def _one_sheet(grid: Grid, order, score: str) -> dict[int, tuple[int, int, int]]:
+    """Shapes of `order` that one empty sheet takes, first fit: shape -> (rotation, dj, di)."""
+    packer = grid.packer()
+    packer.add_sheet()
+    got = {}
+    for i in order:
+        sh = grid.shapes[i]
+        spot = packer.place(sh.makers, new_sheet_ok=False, bounds=sh.bounds,
+                            score=score if sh.large else TOP_LEFT, cache=sh.cache)
+        if spot is not None:
+            got[i] = spot[1:]
+    return got
+
+
+def _repack_orders(own: list[int], last: list[int], areas, boxes) -> list[list[int]]:
+    """Orders of sheet k's shapes `own` and the last sheet's `last` for a repack."""
+    pool = own + last
+    by_area = sorted(pool, key=lambda i: (-areas[i], i))
+    by_box = sorted(pool, key=lambda i: (-boxes[i], -areas[i], i))
+    # the last sheet's shapes first: they take the good spots, sheet k's own fill around them
+    last_first = sorted(last, key=lambda i: (-areas[i], i)) + sorted(own, key=lambda i: (-areas[i], i))
+    # then decreasing area, each shape's area scaled by a random factor: shapes of like size trade places
+    rng = np.random.default_rng(len(pool))
+    weights = np.asarray([areas[i] for i in pool], dtype=np.float64)
+    jittered = [[pool[j] for j in np.lexsort((np.asarray(pool), -weights * f)).tolist()]
+                for f in rng.uniform(1.0 - JITTER, 1.0 + JITTER, (SHUFFLES, len(pool)))]
+    out: list[list[int]] = []
+    for o in (by_area, last_first, by_box, *jittered):
+        if o not in out:
+            out.append(o)
+    return out
+
+
+class _Budget:
+    """Shape placements times rotations left to the drain."""
+
+    def __init__(self, grid: Grid, left: int):
+        self.grid, self.left = grid, left
+
+    def one_sheet(self, order, score) -> dict[int, tuple[int, int, int]]:
+        self.left -= sum(len(self.grid.shapes[i].bounds) for i in order)
+        return _one_sheet(self.grid, order, score)
+
+
+def _drain(grids: list[Grid], best: Packing, areas, boxes, budget: int) -> Packing:
+    """`best` with its light last sheet emptied into the earlier ones as far as repacks on
+    ``grids[1]`` manage.
+
+    A repack of sheet k with the last sheet's shapes is taken when what it leaves out
+    has less area than the last sheet had, and one sheet holds it (then it is the new
+    last sheet): the last sheet's area only ever shrinks, so the loop ends.
+    """
+    spots = list(best.spots)
+    sheets = best.sheets
+    money = _Budget(grids[1], budget)
+    large = [s.large for s in grids[1].shapes]
+    while sheets > 1 and money.left > 0:
+        last = sheets - 1
+        here = Packing(tuple(spots), sheets)
+        if not _light(_shares(grids, here)):
+            break                       # too much to spread over the earlier sheets' holes
+        rest = here.on(last)
+        left = sum(areas[i] for i in rest)
+        step = None
+        # each order on every earlier sheet before the next order; the emptiest sheets first
+        ks = sorted(range(last), key=lambda k: (sum(areas[i] for i in here.on(k)), k))
+        orders = {k: _repack_orders(here.on(k), rest, areas, boxes) for k in ks}
+        for v in range(max(len(o) for o in orders.values())):
+            for k in ks:
+                if v < len(orders[k]) and money.left > 0:
+                    step = _repack(money, orders[k][v], here.on(k), rest, left, areas, large)
+                    if step is not None:
+                        break
+            if step is not None:
+                break
+        if step is None:
+            break
+        got, out = step
+        for i, (r, dj, di) in got.items():
+            spots[i] = (k, r, dj, di, 1)
+        for i, spot in out.items():
+            if spot is not None:
+                spots[i] = (last, *spot, 1)
+        if not Packing(tuple(spots), sheets).on(last):
+            sheets -= 1                 # the last sheet is empty: it is no more
+    return Packing(tuple(spots), sheets)
+
+
+def _repack(money: _Budget, order: list[int], own: list[int], rest: list[int], left: float, areas, large):
+    """The repack of sheet k's shapes `own` with the last sheet's `rest`, in `order`, that leaves
+    out least area, if less than `left`: (shape -> (rotation, dj, di) on sheet k, shape -> its new
+    spot on the last sheet, None where it keeps its spot there), or None."""
+    best = None
+    # small shapes take the top-left spot whatever the score: one score is enough without large ones
+    scores = REPACK_SCORES if any(large[i] for i in order) else (TOP_LEFT,)
+    for score in scores:
+        if money.left <= 0:
+            break
+        got = money.one_sheet(order, score)
+        out = [i for i in order if i not in got]
+        out_area = sum(areas[i] for i in out)
+        if out_area >= left - 1e-9 or (best is not None and out_area >= best[2] - 1e-9):
+            continue
+        moved = _fits_last(money, out, rest)
+        if moved is not None:
+            best = (got, moved, out_area)
+            if not out:
+                break                   # the whole last sheet moved: nothing beats that
+    return None if best is None else best[:2]
+
+
+def _fits_last(money: _Budget, out: list[int], rest: list[int]):
+    """New spots for `out` on the last sheet: each keeps its own when all were there, else one
+    sheet packed afresh; None when one sheet does not take them all."""
+    if all(i in rest for i in out):
+        return {i: None for i in out}
+    for score in REPACK_SCORES:
+        got = money.one_sheet(out, score)
+        if len(got) == len(out):
+            return got
+    return None
+
+
+def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attempts=ATTEMPTS) -> Packing:
+    """The packing with the fewest sheets this search finds (see the module's docstring).
+
+    grid : the shapes' rasters the packings use; fine : the same shapes on a finer grid for a
+      light last sheet (spots say which of the two, 0 or 1, their sheet was packed on)
+    areas : (n,) float64 shape areas; boxes : (n,) float64 areas of their smallest enclosing rectangles
+    budget : what the drain may spend (see :data:`DRAIN_BUDGET`)
+    attempts : (order, score) pairs (see :data:`ATTEMPTS`)
+    """
+    n = len(grid.shapes)
+    orders = {"area": sorted(range(n), key=lambda i: (-areas[i], i)),
+              "box": sorted(range(n), key=lambda i: (-boxes[i], -areas[i], i))}
+    floor = max(1, math.ceil(sum(areas) / (grid.width * grid.height) - 1e-9))
+    grids = [grid, fine]
+    tries = [(grid, order, score, 0) for order, score in attempts]
+    best = _attempt(grid, orders[tries[0][1]], tries[0][2], 0)
+    best_key = _key(grids, best)
+    k = 0
+    while best_key[0] > floor:          # no packing has fewer sheets than the area needs
+        if k == len(attempts) - 1 and fine is not grid and _light(_shares(grids, best)):
+            # a light last sheet may go on the finer grid: its rasters waste less room round each shape
+            tries.append((fine, "area", TOP_LEFT, 1))
+        k += 1
+        if k >= len(tries):
+            break
+        g, order, score, index = tries[k]
+        got = _attempt(g, orders[order], score, index)
+        key = _key(grids, got)
+        if key < best_key:
+            best, best_key = got, key
+    if best_key[0] <= floor or not _light(_shares(grids, best)):
+        return best                     # done, or too much to spread over the earlier sheets' holes
+    return _drain(grids, best, areas, boxes, budget)
