@@ -24,7 +24,7 @@ SHORT_FIRST = 100.0
 
 
 class _Island:
-    __slots__ = ("faces", "tri", "bbox", "parent", "grid", "pts", "slot_of")
+    __slots__ = ("faces", "tri", "bbox", "axes", "parent", "grid", "pts", "box", "slot_of")
 
     def __init__(self, face, coords, cell_inv):
         self.faces = [face]
@@ -33,9 +33,12 @@ class _Island:
         self.slot_of = {face: 0}
         x0, y0, x1, y1, x2, y2 = coords
         self.bbox = [(min(x0, x1, x2), min(y0, y1, y2), max(x0, x1, x2), max(y0, y1, y2))]
+        self.axes = [None]        # overlap-test cache, parallel to tri (filled by grid_overlaps)
         self.grid = {}
         grid_insert(self.grid, 0, self.bbox[0], cell_inv)
         self.pts = np.array(coords, dtype=np.float64).reshape(3, 2)
+        #: (x0, y0, x1, y1) around every point the island has had: a quick sufficient fit test
+        self.box = self.bbox[0]
 
 
 def edge_priorities(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: float = 0.05,
@@ -102,16 +105,19 @@ def kruskal(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: flo
         rot = math.atan2(py - qy, px - qx) - math.atan2(b1y - b0y, b1x - b0x)
         c, s = math.cos(rot), math.sin(rot)
         tx, ty = qx - (c * b0x - s * b0y), qy - (s * b0x + c * b0y)
-        # fit: sampled orientations first, the exact search only when close
+        # fit: a box in A's frame round both first (what orientation 0 of the sampled ones
+        # sees, or more), then the sampled orientations, the exact search only when close
         bp = B.pts
-        moved = np.stack([c * bp[:, 0] - s * bp[:, 1] + tx, s * bp[:, 0] + c * bp[:, 1] + ty], axis=1)
-        allp = np.concatenate([A.pts, moved])
-        pu = allp[:, :1] * cos_t + allp[:, 1:2] * sin_t
-        pv = allp[:, 1:2] * cos_t - allp[:, :1] * sin_t
-        slack = np.maximum(np.ptp(pu, axis=0) - w, np.ptp(pv, axis=0) - h)
-        if slack.min() > 0:
-            if slack.min() > 0.05 * max(w, h) or find_fit_angle(allp, w, h) is None:
-                continue
+        around = _moved_box(A.box, bp, c, s, tx, ty)
+        allp = None
+        if around[2] - around[0] > w or around[3] - around[1] > h:
+            allp = _joined_points(A.pts, bp, c, s, tx, ty)
+            pu = allp[:, :1] * cos_t + allp[:, 1:2] * sin_t
+            pv = allp[:, 1:2] * cos_t - allp[:, :1] * sin_t
+            slack = np.maximum(np.ptp(pu, axis=0) - w, np.ptp(pv, axis=0) - h)
+            if slack.min() > 0:
+                if slack.min() > 0.05 * max(w, h) or find_fit_angle(allp, w, h) is None:
+                    continue
         # overlap of B's moved faces with A's
         new_tri = []
         ok = True
@@ -119,7 +125,7 @@ def kruskal(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: flo
             x0, y0, x1, y1, x2, y2 = t
             m = (c * x0 - s * y0 + tx, s * x0 + c * y0 + ty, c * x1 - s * y1 + tx, s * x1 + c * y1 + ty,
                  c * x2 - s * y2 + tx, s * x2 + c * y2 + ty)
-            if grid_overlaps(m, A.grid, A.bbox, A.tri, inv, eps):
+            if grid_overlaps(m, A.grid, A.bbox, A.tri, inv, eps, axes=A.axes):
                 ok = False
                 break
             new_tri.append((m, (min(m[0], m[2], m[4]), min(m[1], m[3], m[5]),
@@ -134,6 +140,7 @@ def kruskal(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: flo
             slot = len(A.tri)
             A.tri.append(m)
             A.bbox.append(box)
+            A.axes.append(None)
             A.faces.append(face)
             A.slot_of[face] = slot
             A.parent.append(par + base if par >= 0 else -2)
@@ -141,13 +148,39 @@ def kruskal(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: flo
             of[face] = ia
         # re-root B's tree at fb, hanging from fa (parents must be folds: reverse the path root..fb)
         _reroot(A, base, A.slot_of[fb], A.slot_of[fa])
+        if allp is None:
+            allp = _joined_points(A.pts, bp, c, s, tx, ty)
         A.pts = convex_hull(allp) if len(allp) > 8 else allp
+        A.box = around
         del islands[ib]
 
     pieces = []
     for isl in islands.values():
         pieces.append(Piece.from_points(ctx, isl.faces, np.array(isl.tri).reshape(-1, 3, 2), _build_order_parent(isl)))
     return pieces
+
+
+def _moved_box(box, bp: np.ndarray, c: float, s: float, tx: float, ty: float) -> tuple:
+    """`box` (x0, y0, x1, y1) grown round the points `bp` (n, 2) float64 moved by the rotation
+    (c, s) and translation (tx, ty), each coordinate rounded as :func:`_joined_points` rounds it."""
+    x0, y0, x1, y1 = box
+    for x, y in bp.tolist():
+        mx, my = c * x - s * y + tx, s * x + c * y + ty
+        if mx < x0:
+            x0 = mx
+        if mx > x1:
+            x1 = mx
+        if my < y0:
+            y0 = my
+        if my > y1:
+            y1 = my
+    return x0, y0, x1, y1
+
+
+def _joined_points(a: np.ndarray, bp: np.ndarray, c: float, s: float, tx: float, ty: float) -> np.ndarray:
+    """Points `a` (m, 2) and `bp` (n, 2) moved by rotation (c, s), translation (tx, ty): (m + n, 2)."""
+    moved = np.stack([c * bp[:, 0] - s * bp[:, 1] + tx, s * bp[:, 0] + c * bp[:, 1] + ty], axis=1)
+    return np.concatenate([a, moved])
 
 
 def _slits_ok(ctx: Context, A: _Island, B: _Island, new_tri, of, ia, fa, ka, fb, motion) -> bool:
@@ -187,8 +220,8 @@ def _tab_clear(ctx: Context, room: TabRoom, A: _Island, B: _Island, coords, k, s
     c, s, tx, ty = motion
     inv, eps = ctx.inv, ctx.eps
     for t0, t1 in tab_triangles(coords, k, room):
-        if grid_overlaps(t0, A.grid, A.bbox, A.tri, inv, eps, skip_a) or \
-                grid_overlaps(t1, A.grid, A.bbox, A.tri, inv, eps, skip_a):
+        if grid_overlaps(t0, A.grid, A.bbox, A.tri, inv, eps, skip_a, axes=A.axes) or \
+                grid_overlaps(t1, A.grid, A.bbox, A.tri, inv, eps, skip_a, axes=A.axes):
             continue
         back = []
         for t in (t0, t1):
@@ -197,8 +230,8 @@ def _tab_clear(ctx: Context, room: TabRoom, A: _Island, B: _Island, coords, k, s
                 x, y = t[i] - tx, t[i + 1] - ty
                 u += [c * x + s * y, -s * x + c * y]
             back.append(tuple(u))
-        if grid_overlaps(back[0], B.grid, B.bbox, B.tri, inv, eps, skip_b) or \
-                grid_overlaps(back[1], B.grid, B.bbox, B.tri, inv, eps, skip_b):
+        if grid_overlaps(back[0], B.grid, B.bbox, B.tri, inv, eps, skip_b, axes=B.axes) or \
+                grid_overlaps(back[1], B.grid, B.bbox, B.tri, inv, eps, skip_b, axes=B.axes):
             continue
         return True
     return False

@@ -163,13 +163,16 @@ class Context:
 class Piece:
     """One template in its unfolding frame; grows face by face, can roll back."""
 
-    __slots__ = ("ctx", "tri", "bbox", "order", "parent", "slot_of", "grid", "tracker",
+    __slots__ = ("ctx", "tri", "bbox", "axes", "order", "parent", "slot_of", "grid", "tracker",
                  "fold_length", "short_folds", "sx", "sy")
 
     def __init__(self, ctx: Context):
         self.ctx = ctx
         self.tri: list[tuple] = []
         self.bbox: list[tuple] = []
+        #: separating axes per slot (:func:`~papertemplates.unfold.embedding.tri_axes`, None until
+        #: first needed), a cache for the overlap tests: a face is tested against many candidates
+        self.axes: list[tuple] = []
         self.order: list[int] = []
         self.parent: list[int] = []
         self.slot_of: dict[int, int] = {}
@@ -221,6 +224,7 @@ class Piece:
         self.tri.append(coords)
         box = bbox_of(coords)
         self.bbox.append(box)
+        self.axes.append(None)
         grid_insert(self.grid, slot, box, ctx.inv)
         self.order.append(face)
         self.parent.append(par)
@@ -245,7 +249,7 @@ class Piece:
 
     def overlaps(self, coords, skip, since=0) -> bool:
         ctx = self.ctx
-        return grid_overlaps(coords, self.grid, self.bbox, self.tri, ctx.inv, ctx.eps, skip, since)
+        return grid_overlaps(coords, self.grid, self.bbox, self.tri, ctx.inv, ctx.eps, skip, since, self.axes)
 
     def try_join(self, g: int, j: int, f: int, k: int, since: int = 0):
         """Embed face g across its side j onto this piece's face f (side k); None if it cannot join."""
@@ -312,6 +316,7 @@ class Piece:
             slot = len(self.tri) - 1
             grid_remove_last(self.grid, slot, self.bbox.pop(), inv)
             self.tri.pop()
+            self.axes.pop()
             del self.slot_of[self.order.pop()]
             self.parent.pop()
         self.tracker.restore(ts)

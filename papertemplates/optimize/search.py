@@ -37,6 +37,12 @@ OBJECTIVES = ("balanced", "pages", "templates", "boundary")
 #: templates of at most this many faces are tried for dissolving after a construction
 ABSORB_LIMIT = 30
 
+#: in the neighbourhood search only the regrown templates of at most this many faces are tried
+#: for dissolving: larger ones almost never dissolve and a failed try of one costs as much as a
+#: whole regrowth (bunny-mc1908 at 200 mm, 300 steps: 201 tries of 100 or more faces, 1
+#: dissolved, 20 % of the run's time; dino-mc5492, 150 steps: 71 tries, none)
+LNS_ABSORB_LIMIT = 100
+
 #: in the balanced objective one template costs this many mean edge lengths of boundary
 TEMPLATE_WEIGHT = 3.0
 
@@ -150,10 +156,14 @@ class Search:
         self.temperature = 0.0
         #: moves of the neighbourhood search: name -> [tries, improvements]
         self.moves = {"merge": [0, 0], "grow": [0, 0]}
+        #: each step that lowered the best cost: (step, what did it, templates dissolved, cost
+        #: gained); what: 'start', 'sweep' (the absorb sweep) or a move of :attr:`moves`
+        self.gains: list[tuple[int, str, int, float]] = []
         #: best seen: (Score, piece arrays), see :meth:`keep_best`
         self.record: tuple[Score, list[CopiedPiece]] | None = None
         self.interrupted = False
         self.elapsed = 0.0
+        self._what, self._size = "start", 0        # the step in progress, for :attr:`gains`
 
     def keep_best(self) -> None:
         """Record the current net when it beats the recorded one."""
@@ -212,7 +222,15 @@ class Search:
         return False
 
     def step(self) -> bool:
-        """One unit of work; returns whether the best improved."""
+        """One unit of work; returns whether the best improved (logged in :attr:`gains`)."""
+        before = self.best_score.cost if self.best_score is not None else math.inf
+        self._what, self._size = "start", 0
+        improved = self._step()
+        if improved and self.best_score is not None:
+            self.gains.append((self.iterations, self._what, self._size, before - self.best_score.cost))
+        return improved
+
+    def _step(self) -> bool:
         self.iterations += 1
         if self._start_plan:
             plan = self._start_plan.pop(0)
@@ -231,6 +249,7 @@ class Search:
             return improved
         if self.iterations % 50 == 0:
             # neighbours changed since the last sweep: small templates may dissolve now
+            self._what = "sweep"
             best = self._current()
             before = score_of(best).key(self.objective)
             _absorb_small(best, self.objective, limit=ABSORB_LIMIT)
@@ -272,6 +291,7 @@ class Search:
         region.sort()
         move = self._pick_move()
         self.moves[move][0] += 1
+        self._what, self._size = move, len(take)
         if move == "merge":
             new = kruskal(ctx, *_random_merge_weights(rng), rng=rng, region=region)
         else:
@@ -280,7 +300,8 @@ class Search:
             new = grow_region(ctx, free, prio, rng, region=region, first=first)
         added = [sol.add(p) for p in new]
         if len(added) > 1:
-            _absorb_small(sol, self.objective, order=sorted(added, key=lambda p: len(sol.pieces[p])))
+            _absorb_small(sol, self.objective, limit=LNS_ABSORB_LIMIT,
+                          order=sorted(added, key=lambda p: len(sol.pieces[p])))
         # a neighbour might now take a small piece that the regrowth left
         sc = score_of(sol)
         ko, kn = old.key(self.objective), sc.key(self.objective)

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import math
 
-from ..geometry import grid_insert, grid_near, triangles_overlap
+from ..geometry import grid_insert
 
-__all__ = ["bbox_of", "embed", "grid_insert", "grid_overlaps", "seed_coords"]
+__all__ = ["bbox_of", "embed", "grid_insert", "grid_overlaps", "seed_coords", "tri_axes"]
 
 
 def seed_coords(sl_f):
@@ -69,14 +69,88 @@ def bbox_of(coords):
     return min(x0, x1, x2), min(y0, y1, y2), max(x0, x1, x2), max(y0, y1, y2)
 
 
+def tri_axes(c):
+    """The separating axes of triangle `c` (six floats) with its extent on each:
+    a tuple of (nx, ny, lo, hi) per side of non-zero length, computed exactly as
+    :func:`papertemplates.geometry.triangles_overlap` does, so a test on cached axes
+    gives the same answer bit for bit."""
+    out = []
+    for i in (0, 2, 4):
+        j = (i + 2) % 6
+        nx, ny = c[j + 1] - c[i + 1], c[i] - c[j]
+        ln = math.hypot(nx, ny)
+        if ln == 0.0:
+            continue
+        nx /= ln
+        ny /= ln
+        p0, p1, p2 = c[0] * nx + c[1] * ny, c[2] * nx + c[3] * ny, c[4] * nx + c[5] * ny
+        out.append((nx, ny, min(p0, p1, p2), max(p0, p1, p2)))
+    return tuple(out)
+
+
 def grid_overlaps(coords, grid: dict, bbox: list, tri: list, inv: float, eps: float,
-                  skip: int = -1, since: int = 0) -> bool:
+                  skip: int = -1, since: int = 0, axes: list | None = None) -> bool:
     """Whether triangle `coords` overlaps (2.3, separating axes) a registered triangle.
 
-    Only triangles in the cells its bounding box covers are tested (:func:`grid_near`), and
-    of those only slots >= `since` (the ones added after an earlier test) other than `skip`.
+    Only triangles in the cells its bounding box covers are tested (as
+    :func:`papertemplates.geometry.grid_near` selects them), and of those only slots >= `since`
+    (the ones added after an earlier test) other than `skip`.
+
+    axes : optional list parallel to `tri` of :func:`tri_axes` per slot or None where not yet
+      known (a cache the caller keeps, filled here); the answer is the same with or without
+      it, the cache saves the square roots.
+      The query triangle's own axes are computed once for all the triangles it meets.
     """
-    for q in grid_near(grid, bbox_of(coords), inv, bbox, eps, since, skip):
-        if triangles_overlap(coords, tri[q], eps):
-            return True
+    x0, y0, x1, y1, x2, y2 = coords
+    bx0, by0, bx1, by1 = min(x0, x1, x2), min(y0, y1, y2), max(x0, x1, x2), max(y0, y1, y2)
+    own = None
+    seen = None
+    fl = math.floor
+    ix0, ix1 = fl(bx0 * inv), fl(bx1 * inv) + 1
+    iy0, iy1 = fl(by0 * inv), fl(by1 * inv) + 1
+    several = ix1 - ix0 > 1 or iy1 - iy0 > 1
+    if several:
+        seen = set()
+    get = grid.get
+    for ix in range(ix0, ix1):
+        for iy in range(iy0, iy1):
+            cell = get((ix, iy))
+            if cell is None:
+                continue
+            for q in cell:
+                if q < since or q == skip:
+                    continue
+                if several:
+                    if q in seen:
+                        continue
+                    seen.add(q)
+                qb = bbox[q]
+                if qb[0] >= bx1 - eps or qb[2] <= bx0 + eps or qb[1] >= by1 - eps or qb[3] <= by0 + eps:
+                    continue
+                if own is None:
+                    own = tri_axes(coords)
+                if axes is None:
+                    qa = tri_axes(tri[q])
+                else:
+                    qa = axes[q]
+                    if qa is None:          # filled on first use: many slots are never met
+                        qa = axes[q] = tri_axes(tri[q])
+                if _meet(coords, own, tri[q], qa, eps):
+                    return True
     return False
+
+
+def _meet(p, pa, q, qa, eps: float) -> bool:
+    """Separating-axis test of triangles p and q given their :func:`tri_axes` `pa`, `qa`
+    (the same answer as :func:`papertemplates.geometry.triangles_overlap`)."""
+    q0x, q0y, q1x, q1y, q2x, q2y = q
+    for nx, ny, lo, hi in pa:
+        a, b, c = q0x * nx + q0y * ny, q1x * nx + q1y * ny, q2x * nx + q2y * ny
+        if min(hi, max(a, b, c)) - max(lo, min(a, b, c)) <= eps:
+            return False
+    p0x, p0y, p1x, p1y, p2x, p2y = p
+    for nx, ny, lo, hi in qa:
+        a, b, c = p0x * nx + p0y * ny, p1x * nx + p1y * ny, p2x * nx + p2y * ny
+        if min(max(a, b, c), hi) - max(min(a, b, c), lo) <= eps:
+            return False
+    return True
