@@ -43,6 +43,13 @@ ABSORB_LIMIT = 30
 #: dissolved, 20 % of the run's time; dino-mc5492, 150 steps: 71 tries, none)
 LNS_ABSORB_LIMIT = 100
 
+#: the work of one move of the neighbourhood search relative to a regrowth: merging rebuilds
+#: every face as an island and dissolves more small templates after (bunny-mc1908 at 200 mm,
+#: 600 steps: 28 ms of CPU a merging move, 10 ms a growth move); the moves are chosen by
+#: improvements per unit of work, not per try (per try, merging held some runs to merging alone
+#: and did worse for the same CPU time: see benchmarks/RESULTS.md, "Pieces in the hand")
+MOVE_COST = {"merge": 3.0, "grow": 1.0}
+
 #: in the balanced objective one template costs this many mean edge lengths of boundary
 TEMPLATE_WEIGHT = 3.0
 
@@ -258,8 +265,9 @@ class Search:
         return self._lns()
 
     def _pick_move(self) -> str:
-        """Adaptive choice: each move in proportion to its (smoothed) rate of improvements."""
-        rates = {m: (ok + 1.0) / (tries + 2.0) for m, (tries, ok) in self.moves.items()}
+        """Adaptive choice: each move in proportion to its (smoothed) rate of improvements per
+        unit of work (:data:`MOVE_COST`; a constant, so a run stays reproducible at fixed steps)."""
+        rates = {m: (ok + 1.0) / ((tries + 2.0) * MOVE_COST[m]) for m, (tries, ok) in self.moves.items()}
         x = self.rng.random() * sum(rates.values())
         for m, r in rates.items():
             x -= r
