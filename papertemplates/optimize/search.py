@@ -163,8 +163,9 @@ class Search:
         self.temperature = 0.0
         #: moves of the neighbourhood search: name -> [tries, improvements]
         self.moves = {"merge": [0, 0], "grow": [0, 0]}
-        #: each step that lowered the best cost: (step, what did it, templates dissolved, cost
-        #: gained); what: 'start', 'sweep' (the absorb sweep) or a move of :attr:`moves`
+        #: each step that lowered the cost of the net under search: (step, what did it, templates
+        #: dissolved and regrown, cost gained); what: 'start', 'sweep' (the absorb sweep) or a
+        #: move of :attr:`moves`. Which moves pay (see :data:`MOVE_COST`)
         self.gains: list[tuple[int, str, int, float]] = []
         #: best seen: (Score, piece arrays), see :meth:`keep_best`
         self.record: tuple[Score, list[CopiedPiece]] | None = None
