@@ -169,3 +169,18 @@ def test_improvements_are_logged_and_the_run_is_reproducible(name):
     # a run of one step logs its first construction, from nothing
     one = run_search(ctx, seed=5, iterations=1)
     assert [(g[0], g[1]) for g in one.gains] == [(1, "start")]
+
+
+def test_small_hull_keeps_the_same_corners_as_qhull():
+    from papertemplates.geometry import convex_hull
+    rng = np.random.default_rng(11)
+    for n in (3, 5, 9, 20, 64):
+        pts = rng.uniform(-1, 1, size=(n, 2))
+        ours, qhull = merge_mod._hull_small(pts), convex_hull(pts)
+        assert sorted(map(tuple, ours.tolist())) == sorted(map(tuple, qhull.tolist()))
+        x, y = ours[:, 0], ours[:, 1]
+        assert 0.5 * (x * np.roll(y, -1) - np.roll(x, -1) * y).sum() > 0     # counter-clockwise
+    square = np.array([(0, 0), (1, 0), (1, 1), (0, 1), (0.5, 0), (0.5, 0.5)], dtype=float)
+    assert sorted(map(tuple, merge_mod._hull_small(square).tolist())) == [(0, 0), (0, 1), (1, 0), (1, 1)]
+    line = np.array([(0, 0), (1, 1), (2, 2), (2, 2)], dtype=float)
+    assert merge_mod._hull_small(line) is line           # no area: the points as they are
