@@ -171,7 +171,9 @@ class Search:
         self.record: tuple[Score, list[CopiedPiece]] | None = None
         self.interrupted = False
         self.elapsed = 0.0
-        self._what, self._size = "start", 0        # the step in progress, for :attr:`gains`
+        #: what the latest step did, for :attr:`gains`: ('start' | 'sweep' | a move, templates
+        #: dissolved and regrown)
+        self.last_step: tuple[str, int] = ("start", 0)
 
     def keep_best(self) -> None:
         """Record the current net when it beats the recorded one."""
@@ -232,10 +234,10 @@ class Search:
     def step(self) -> bool:
         """One unit of work; returns whether the best improved (logged in :attr:`gains`)."""
         before = self.best_score.cost if self.best_score is not None else math.inf
-        self._what, self._size = "start", 0
+        self.last_step = ("start", 0)
         improved = self._step()
         if improved and self.best_score is not None:
-            self.gains.append((self.iterations, self._what, self._size, before - self.best_score.cost))
+            self.gains.append((self.iterations, *self.last_step, before - self.best_score.cost))
         return improved
 
     def _step(self) -> bool:
@@ -257,7 +259,7 @@ class Search:
             return improved
         if self.iterations % 50 == 0:
             # neighbours changed since the last sweep: small templates may dissolve now
-            self._what = "sweep"
+            self.last_step = ("sweep", 0)
             best = self._current()
             before = score_of(best).key(self.objective)
             _absorb_small(best, self.objective, limit=ABSORB_LIMIT)
@@ -300,7 +302,7 @@ class Search:
         region.sort()
         move = self._pick_move()
         self.moves[move][0] += 1
-        self._what, self._size = move, len(take)
+        self.last_step = (move, len(take))
         if move == "merge":
             new = kruskal(ctx, *_random_merge_weights(rng), rng=rng, region=region)
         else:

@@ -1,0 +1,97 @@
+"""The optimizer's search for a fixed amount of CPU time, as `fab` sets it up (issue 9).
+
+    python benchmarks/bench_search_cpu.py [--cpu 20] [--seeds 1,2,3] [--height 200mm] [MESH ...]
+
+One worker, the context `fab --profile a4-print --set model.height=H` gives the optimizer (mesh
+in mm, sheet less the tab room, the smallest tab). The search runs until it has used `--cpu`
+seconds of this process's CPU time (``time.process_time``: a fair measure on a loaded machine,
+where the wall clock says more about the other processes), and prints the steps it ran, the
+best templates/cost after 5, 10, 15, 20, ... CPU seconds, and per move (kind, templates
+dissolved) the improvements it found, the cost they gained and the CPU the moves took.
+Prints numbers, asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import os
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from papertemplates.config import load_profile  # noqa: E402
+from papertemplates.fabricate.build import unfolding_sheet  # noqa: E402
+from papertemplates.fabricate.scale import model_scale, scaled_mesh  # noqa: E402
+from papertemplates.fabricate.tabs import PULL_BACK, STEEP_SIDES  # noqa: E402
+from papertemplates.mesh import load_mesh  # noqa: E402
+from papertemplates.optimize import TabRoom  # noqa: E402
+from papertemplates.optimize import search as search_mod  # noqa: E402
+from papertemplates.optimize.pieces import Context  # noqa: E402
+
+DATA = ROOT / "tests" / "data"
+MESHES = ["bunny-mc1908.obj", "dino-mc5492.obj"]
+
+
+def fab_context(path: Path, height: str) -> Context:
+    profile = load_profile("a4-print", [f"model.height={height}"])
+    mesh = load_mesh(path)
+    mm = scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source))
+    t = profile.tabs
+    room = TabRoom.of(t.min_length, t.min_width, max(t.angle, STEEP_SIDES[-1]), PULL_BACK)
+    return Context(mm, unfolding_sheet(profile), tabs=room)
+
+
+def run(ctx: Context, seed: int, cpu: float) -> tuple[search_mod.Search, list[str], dict]:
+    """The search for `cpu` seconds of CPU; (search, best at each mark, CPU per move kind)."""
+    search = search_mod.Search(ctx, seed)
+    spent: dict = collections.defaultdict(float)
+    marks = [m for m in (5, 10, 15, 20, 25, 30, 40, 60, 90, 120) if m <= cpu]
+    seen: list[str] = []
+    c0 = time.process_time()
+    while True:
+        used = time.process_time() - c0
+        while marks and used >= marks[0]:
+            sc = search.best_so_far
+            seen.append(f"{marks.pop(0)}s {sc.templates}/{sc.cost:.0f}")
+        if used >= cpu:
+            break
+        t = time.process_time()
+        if search.step():
+            search.keep_best()
+        spent[search.last_step] += time.process_time() - t
+    return search, seen, spent
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("meshes", nargs="*")
+    ap.add_argument("--cpu", type=float, default=20.0)
+    ap.add_argument("--seeds", default="1,2,3")
+    ap.add_argument("--height", default="200mm")
+    args = ap.parse_args()
+    print(f"a4-print, model.height={args.height}, one worker, {args.cpu:g} s CPU each; "
+          f"load average {os.getloadavg()[0]:.1f}")
+    for name in args.meshes or MESHES:
+        path = Path(name) if Path(name).exists() else DATA / name
+        ctx = fab_context(path, args.height)
+        for seed in (int(s) for s in args.seeds.split(",")):
+            search, seen, spent = run(ctx, seed, args.cpu)
+            print(f"{path.stem} seed {seed}: {search.iterations} steps; best templates/cost at CPU "
+                  + ", ".join(seen), flush=True)
+            found: dict = collections.defaultdict(lambda: [0, 0.0])
+            for _, what, size, gain in search.gains:
+                if what != "start":
+                    found[(what, size)][0] += 1
+                    found[(what, size)][1] += gain
+            for key in sorted(set(found) | {k for k in spent if k[0] != "start"}):
+                n, gain = found[key]
+                print(f"    {key[0]:6} {key[1]} templates: {n:3d} improvements, cost {gain:8.0f}, "
+                      f"{spent[key]:6.2f} s CPU")
+
+
+if __name__ == "__main__":
+    main()
