@@ -188,6 +188,9 @@ class Solution:
             self.owner[f] = -1
         for f in pending:
             j.owner.append((f, pid))
+        # a join refused here stays refused: pieces only grow while one dissolves, and each
+        # refusal (no fit, an overlap, a slit without room) holds for any superset of faces
+        refused: set[tuple[int, int]] = set()
         while pending:
             rest = []
             for f in pending:
@@ -195,16 +198,18 @@ class Solution:
                 done = False
                 for k in range(3):
                     g = row[k]
-                    if g < 0:
+                    if g < 0 or (f, k) in refused:
                         continue
                     q = self.owner[g]
                     if q < 0:
                         continue
                     got = self.pieces[q].try_join(f, k, g, rows[k])
-                    if got is not None:
-                        self.extend(q, f, got)
-                        done = True
-                        break
+                    if got is None:
+                        refused.add((f, k))
+                        continue
+                    self.extend(q, f, got)
+                    done = True
+                    break
                 if not done:
                     rest.append(f)
             if len(rest) == len(pending):
