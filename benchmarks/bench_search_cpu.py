@@ -31,6 +31,7 @@ from papertemplates.mesh import load_mesh  # noqa: E402
 from papertemplates.optimize import TabRoom  # noqa: E402
 from papertemplates.optimize import search as search_mod  # noqa: E402
 from papertemplates.optimize.pieces import Context  # noqa: E402
+from papertemplates.slivers import remove_slivers  # noqa: E402
 
 DATA = ROOT / "tests" / "data"
 MESHES = ["bunny-mc1908.obj", "dino-mc5492.obj"]
@@ -39,7 +40,8 @@ MESHES = ["bunny-mc1908.obj", "dino-mc5492.obj"]
 def fab_context(path: Path, height: str) -> Context:
     profile = load_profile("a4-print", [f"model.height={height}"])
     mesh = load_mesh(path)
-    mm = scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source))
+    mm, _ = remove_slivers(scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source)),
+                           profile.model.sliver_width)
     t = profile.tabs
     room = TabRoom.of(t.min_length, t.min_width, max(t.angle, STEEP_SIDES[-1]), PULL_BACK)
     return Context(mm, unfolding_sheet(profile), tabs=room)

@@ -21,6 +21,7 @@ from papertemplates.optimize.merge import kruskal
 from papertemplates.optimize.pieces import Context
 from papertemplates.optimize.search import LNS_ABSORB_LIMIT, MOVE_COST, Search, run_search
 from papertemplates.optimize.solution import Solution
+from papertemplates.slivers import remove_slivers
 from papertemplates.unfold.embedding import bbox_of, grid_overlaps, tri_axes
 
 DATA = Path(__file__).parent / "data"
@@ -32,7 +33,8 @@ def fab_context(name: str) -> Context:
     if name not in _ctx:
         profile = load_profile("a4-print", ["model.height=200mm"])
         mesh = load_mesh(DATA / name)
-        mm = scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source))
+        mm, _ = remove_slivers(scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source)),
+                               profile.model.sliver_width)
         t = profile.tabs
         room = TabRoom.of(t.min_length, t.min_width, max(t.angle, STEEP_SIDES[-1]), PULL_BACK)
         _ctx[name] = Context(mm, unfolding_sheet(profile), tabs=room)
