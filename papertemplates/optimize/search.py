@@ -50,6 +50,14 @@ LNS_ABSORB_LIMIT = 100
 #: and did worse for the same CPU time: see benchmarks/RESULTS.md, "Pieces in the hand")
 MOVE_COST = {"merge": 3.0, "grow": 1.0}
 
+#: how many neighbours a move dissolves with its template, drawn uniformly from this tuple:
+#: moves of two templates find the most per CPU second, moves of four the least (fab's set-up at
+#: 200 mm, 20 s of CPU, per-move log of benchmarks/bench_search_cpu.py: cost gained per CPU second
+#: about 400-600 for growth moves of 2, 100-190 of 3, 40-130 of 4 on bunny-mc1908 and
+#: dino-mc5492). (1, 1, 1, 2) instead of (1, 1, 2, 2, 3): bunny 27/23/34 templates instead of
+#: 32/31/34 for seeds 1-3, dinosaur 147/137/140 instead of 130/163/155
+NEIGHBOURS = (1, 1, 1, 2)
+
 #: in the balanced objective one template costs this many mean edge lengths of boundary
 TEMPLATE_WEIGHT = 3.0
 
@@ -289,7 +297,7 @@ class Search:
             pid = other
         near = sorted(sol.neighbours(pid))
         rng.shuffle(near)
-        take = [pid] + near[:rng.choice((1, 1, 2, 2, 3))]
+        take = [pid] + near[:rng.choice(NEIGHBOURS)]
         old = score_of(sol)
         sol.begin()
         region: list[int] = []
