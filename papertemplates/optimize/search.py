@@ -50,6 +50,12 @@ LNS_ABSORB_LIMIT = 100
 #: and did worse for the same CPU time: see benchmarks/RESULTS.md, "Pieces in the hand")
 MOVE_COST = {"merge": 3.0, "grow": 1.0}
 
+#: whole-net constructions (random merge weights) of a worker other than worker 0: of six, the
+#: fourth to sixth lowered that worker's best in 1 of 6 runs (fab's set-up at 200 mm, bunny-mc1908
+#: and dino-mc5492, seeds 1-3), while the same CPU time in the neighbourhood search (0.4 s a
+#: construction on the bunny, 0.85 s on the dinosaur) gains several templates
+START_OTHERS = 3
+
 #: how many neighbours a move dissolves with its template, drawn uniformly from this tuple:
 #: moves of two templates find the most per CPU second, moves of four the least (fab's set-up at
 #: 200 mm, 20 s of CPU, per-move log of benchmarks/bench_search_cpu.py: cost gained per CPU second
@@ -222,7 +228,7 @@ class Search:
             return [_MergeStart((0.5, 1.0, 0.2, 0.0) if self.worker == 0 else (0.5, 1.0, 0.1, 0.02))]
         if self.worker > 0:
             # other workers explore other weights instead of repeating worker 0's constructions
-            return [_MergeStart(_random_merge_weights(rng)) for _ in range(6)]
+            return [_MergeStart(_random_merge_weights(rng)) for _ in range(START_OTHERS)]
         plan: list[_GrowStart | _MergeStart] = [
             _GrowStart(Priority(1.0, 0.0, 0.0, 0.0, 0.0, "queue"), 0),        # the paper's strategy 1
             _MergeStart((0.5, 1.0, 0.05, 0.0)),                                 # EPM's weights
