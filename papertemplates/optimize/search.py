@@ -37,6 +37,33 @@ OBJECTIVES = ("balanced", "pages", "templates", "boundary")
 #: templates of at most this many faces are tried for dissolving after a construction
 ABSORB_LIMIT = 30
 
+#: in the neighbourhood search only the regrown templates of at most this many faces are tried
+#: for dissolving: larger ones almost never dissolve and a failed try of one costs as much as a
+#: whole regrowth (bunny-mc1908 at 200 mm, 300 steps: 201 tries of 100 or more faces, 1
+#: dissolved, 20 % of the run's time; dino-mc5492, 150 steps: 71 tries, none)
+LNS_ABSORB_LIMIT = 100
+
+#: the work of one move of the neighbourhood search relative to a regrowth: merging rebuilds
+#: every face as an island and dissolves more small templates after (bunny-mc1908 at 200 mm,
+#: 600 steps: 28 ms of CPU a merging move, 10 ms a growth move); the moves are chosen by
+#: improvements per unit of work, not per try (per try, merging held some runs to merging alone
+#: and did worse for the same CPU time: see benchmarks/RESULTS.md, "Pieces in the hand")
+MOVE_COST = {"merge": 3.0, "grow": 1.0}
+
+#: whole-net constructions (random merge weights) of a worker other than worker 0: of six, the
+#: fourth to sixth lowered that worker's best in 1 of 6 runs (fab's set-up at 200 mm, bunny-mc1908
+#: and dino-mc5492, seeds 1-3), while the same CPU time in the neighbourhood search (0.4 s a
+#: construction on the bunny, 0.85 s on the dinosaur) gains several templates
+START_OTHERS = 3
+
+#: how many neighbours a move dissolves with its template, drawn uniformly from this tuple:
+#: moves of two templates find the most per CPU second, moves of four the least (fab's set-up at
+#: 200 mm, 20 s of CPU, per-move log of benchmarks/bench_search_cpu.py: cost gained per CPU second
+#: about 400-600 for growth moves of 2, 100-190 of 3, 40-130 of 4 on bunny-mc1908 and
+#: dino-mc5492). (1, 1, 1, 2) instead of (1, 1, 2, 2, 3): bunny 27/23/34 templates instead of
+#: 32/31/34 for seeds 1-3, dinosaur 147/137/140 instead of 130/163/155
+NEIGHBOURS = (1, 1, 1, 2)
+
 #: in the balanced objective one template costs this many mean edge lengths of boundary
 TEMPLATE_WEIGHT = 3.0
 
@@ -150,10 +177,17 @@ class Search:
         self.temperature = 0.0
         #: moves of the neighbourhood search: name -> [tries, improvements]
         self.moves = {"merge": [0, 0], "grow": [0, 0]}
+        #: each step that lowered the cost of the net under search: (step, what did it, templates
+        #: dissolved and regrown, cost gained); what: 'start', 'sweep' (the absorb sweep) or a
+        #: move of :attr:`moves`. Which moves pay (see :data:`MOVE_COST`)
+        self.gains: list[tuple[int, str, int, float]] = []
         #: best seen: (Score, piece arrays), see :meth:`keep_best`
         self.record: tuple[Score, list[CopiedPiece]] | None = None
         self.interrupted = False
         self.elapsed = 0.0
+        #: what the latest step did, for :attr:`gains`: ('start' | 'sweep' | a move, templates
+        #: dissolved and regrown)
+        self.last_step: tuple[str, int] = ("start", 0)
 
     def keep_best(self) -> None:
         """Record the current net when it beats the recorded one."""
@@ -194,7 +228,7 @@ class Search:
             return [_MergeStart((0.5, 1.0, 0.2, 0.0) if self.worker == 0 else (0.5, 1.0, 0.1, 0.02))]
         if self.worker > 0:
             # other workers explore other weights instead of repeating worker 0's constructions
-            return [_MergeStart(_random_merge_weights(rng)) for _ in range(6)]
+            return [_MergeStart(_random_merge_weights(rng)) for _ in range(START_OTHERS)]
         plan: list[_GrowStart | _MergeStart] = [
             _GrowStart(Priority(1.0, 0.0, 0.0, 0.0, 0.0, "queue"), 0),        # the paper's strategy 1
             _MergeStart((0.5, 1.0, 0.05, 0.0)),                                 # EPM's weights
@@ -212,7 +246,15 @@ class Search:
         return False
 
     def step(self) -> bool:
-        """One unit of work; returns whether the best improved."""
+        """One unit of work; returns whether the best improved (logged in :attr:`gains`)."""
+        before = self.best_score.cost if self.best_score is not None else math.inf
+        self.last_step = ("start", 0)
+        improved = self._step()
+        if improved and self.best_score is not None:
+            self.gains.append((self.iterations, *self.last_step, before - self.best_score.cost))
+        return improved
+
+    def _step(self) -> bool:
         self.iterations += 1
         if self._start_plan:
             plan = self._start_plan.pop(0)
@@ -231,6 +273,7 @@ class Search:
             return improved
         if self.iterations % 50 == 0:
             # neighbours changed since the last sweep: small templates may dissolve now
+            self.last_step = ("sweep", 0)
             best = self._current()
             before = score_of(best).key(self.objective)
             _absorb_small(best, self.objective, limit=ABSORB_LIMIT)
@@ -239,8 +282,9 @@ class Search:
         return self._lns()
 
     def _pick_move(self) -> str:
-        """Adaptive choice: each move in proportion to its (smoothed) rate of improvements."""
-        rates = {m: (ok + 1.0) / (tries + 2.0) for m, (tries, ok) in self.moves.items()}
+        """Adaptive choice: each move in proportion to its (smoothed) rate of improvements per
+        unit of work (:data:`MOVE_COST`; a constant, so a run stays reproducible at fixed steps)."""
+        rates = {m: (ok + 1.0) / ((tries + 2.0) * MOVE_COST[m]) for m, (tries, ok) in self.moves.items()}
         x = self.rng.random() * sum(rates.values())
         for m, r in rates.items():
             x -= r
@@ -259,7 +303,7 @@ class Search:
             pid = other
         near = sorted(sol.neighbours(pid))
         rng.shuffle(near)
-        take = [pid] + near[:rng.choice((1, 1, 2, 2, 3))]
+        take = [pid] + near[:rng.choice(NEIGHBOURS)]
         old = score_of(sol)
         sol.begin()
         region: list[int] = []
@@ -272,6 +316,7 @@ class Search:
         region.sort()
         move = self._pick_move()
         self.moves[move][0] += 1
+        self.last_step = (move, len(take))
         if move == "merge":
             new = kruskal(ctx, *_random_merge_weights(rng), rng=rng, region=region)
         else:
@@ -280,7 +325,8 @@ class Search:
             new = grow_region(ctx, free, prio, rng, region=region, first=first)
         added = [sol.add(p) for p in new]
         if len(added) > 1:
-            _absorb_small(sol, self.objective, order=sorted(added, key=lambda p: len(sol.pieces[p])))
+            _absorb_small(sol, self.objective, limit=LNS_ABSORB_LIMIT,
+                          order=sorted(added, key=lambda p: len(sol.pieces[p])))
         # a neighbour might now take a small piece that the regrowth left
         sc = score_of(sol)
         ko, kn = old.key(self.objective), sc.key(self.objective)
