@@ -251,6 +251,26 @@ def test_the_tip_of_a_narrow_slit_is_not_cut_twice_but_a_retraced_line_is():
     assert _cut_twice([BladeStroke("cut", retrace)], 0.0, 0.05) > 9.9
 
 
+def test_a_cut_leaving_a_needle_tip_beside_its_fold_is_no_cut_fold_but_one_along_it_is():
+    """A needle face (3.5 degree tip) of bunny-mc1908 at 150 mm on the CE6000: its seam leaves the
+    tip 2.7 degrees off its fold for 1.96 mm, then turns away along a tab. Rounded to the device's
+    0.1 mm step that short cut looks 0.55 degrees off the fold, as if it ran along it; the oracle
+    takes the angle from the cut as drawn. A blade running along the fold farther on is caught."""
+    from papertemplates.fabricate.model import FabSheet, Stroke
+    from papertemplates.verify.cut import KERF, _folds_cut
+
+    fold = np.array([[64.13517859, 78.24146107], [54.722673, 69.92981385]])
+    drawn = np.array([[52.76924335265306, 72.30341104436967], [54.72267335265306, 69.92981404436966],
+                      [56.249163352653056, 71.15423204436966]])
+    sheet = FabSheet(0, 210.0, 297.0, (10.0, 10.0, 200.0, 287.0), (), (),
+                     (Stroke(fold, False, FLAT, 1063), Stroke(drawn, False, CUT)), (), ())
+    rounded = [BladeStroke("cut", np.round(drawn, 1))]
+    assert _folds_cut(sheet, rounded, KERF, 0.1 + 1e-6, set()) == []
+    along = fold[1] + np.outer([0.3, 0.7], fold[0] - fold[1])          # 30 % to 70 % of the fold
+    cut = _folds_cut(sheet, rounded + [BladeStroke("cut", np.round(along, 1))], KERF, 0.1 + 1e-6, set())
+    assert [e for e, _, _ in cut] == [1063] and cut[0][1] > 3.0
+
+
 @pytest.mark.parametrize("mesh,height,share", [("sphere56", "150mm", 0.0), ("bunny-mc1908", "200mm", 0.05)])
 def test_tabs_fold_under_their_partner_face(mesh, height, share):
     """A tab that reaches past its partner face once folded pokes out past the partner's other

@@ -30,7 +30,7 @@ import shapely
 from shapely.geometry import LineString, Polygon, box
 
 from ..devices import Device
-from ..drawing import FOLD_ROLES, MOUNTAIN, VALLEY
+from ..drawing import CUT, FOLD_ROLES, MOUNTAIN, VALLEY
 from ..fabricate.model import FabSheet
 from ..plot.parse import parse
 from ..plot.paths import Frame
@@ -389,9 +389,12 @@ def _folds_cut(sheet: FabSheet, blade, kerf, tol, perforated) -> list[tuple[int,
     if not folds or not blade:
         return []
     cuts = _Segments([s.points for s in blade])
-    # lines that may leave a fold's end: the cuts, and the folds the blade perforates (their
+    # lines that may leave a fold's end: the cuts, as the blade runs them and as the sheet draws
+    # them (rounded to the device's step, a cut of 2 mm beside a needle's tip turns by degrees
+    # and can look like one running along the fold), and the folds the blade perforates (their
     # dashes start half a gap from the shared corner)
-    leaving = _Segments([s.points for s in blade] + [s.points for s in folds if s.role in perforated])
+    drawn = [s.points for s in sheet.strokes if s.role == CUT and len(s.points) >= 2]
+    leaving = _Segments([s.points for s in blade] + drawn + [s.points for s in folds if s.role in perforated])
     out = []
     near = tol + kerf / 2
     for s in folds:
