@@ -66,7 +66,9 @@ def unfolding_sheet(profile: Profile) -> Sheet:
 
 
 #: the optimizer inside ``fab`` ends once this many search steps in a row found nothing better
-PATIENCE = 300
+#: (about 10 s of its steps on bunny-mc1908 at 200 mm; at 300 it stopped that search after 20 s
+#: of its 30 with 35 templates, 32 with the whole budget)
+PATIENCE = 800
 
 
 #: environment variable: run the optimizer for exactly this many search steps on one worker
