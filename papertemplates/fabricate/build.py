@@ -138,7 +138,7 @@ MERGE_MAX_FACES = 4
 #: rounds of gluing small templates back (each places every tab once)
 MERGE_ROUNDS = 3
 #: rounds of moving faces across tab-less seams (each places every tab once)
-MOVE_ROUNDS = 3
+MOVE_ROUNDS = 2
 
 
 def _seam_sides(roles: EdgeRoles, seams) -> list[tuple[int, list[tuple[int, int]]]]:
