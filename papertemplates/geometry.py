@@ -143,7 +143,9 @@ def signed_area(tri: np.ndarray) -> np.ndarray:
 
 
 def triangles_overlap(p, q, eps: float) -> bool:
-    """Whether two plane triangles overlap in their interiors (pure Python, for hot loops).
+    """Whether two plane triangles overlap in their interiors (pure Python, for hot loops;
+    :func:`triangles_meet` is the same test on axes cached with :func:`tri_axes`, kept apart so
+    this one builds no tuples).
 
     Separating-axis test: the triangles are apart unless, on every edge normal of
     both, their projections overlap by more than `eps`. So triangles that touch
@@ -167,6 +169,41 @@ def triangles_overlap(p, q, eps: float) -> bool:
             hi = min(max(p0, p1, p2), max(q0, q1, q2))
             if hi - lo <= eps:
                 return False
+    return True
+
+
+def tri_axes(c):
+    """The separating axes of triangle `c` (six floats) with its extent on each:
+    a tuple of (nx, ny, lo, hi) per side of non-zero length, computed exactly as
+    :func:`triangles_overlap` does, so a test on cached axes
+    gives the same answer bit for bit."""
+    out = []
+    for i in (0, 2, 4):
+        j = (i + 2) % 6
+        nx, ny = c[j + 1] - c[i + 1], c[i] - c[j]
+        ln = math.hypot(nx, ny)
+        if ln == 0.0:
+            continue
+        nx /= ln
+        ny /= ln
+        p0, p1, p2 = c[0] * nx + c[1] * ny, c[2] * nx + c[3] * ny, c[4] * nx + c[5] * ny
+        out.append((nx, ny, min(p0, p1, p2), max(p0, p1, p2)))
+    return tuple(out)
+
+
+def triangles_meet(p, pa, q, qa, eps: float) -> bool:
+    """Separating-axis test of triangles p and q given their :func:`tri_axes` `pa`, `qa`
+    (the same answer as :func:`triangles_overlap`)."""
+    q0x, q0y, q1x, q1y, q2x, q2y = q
+    for nx, ny, lo, hi in pa:
+        a, b, c = q0x * nx + q0y * ny, q1x * nx + q1y * ny, q2x * nx + q2y * ny
+        if min(hi, max(a, b, c)) - max(lo, min(a, b, c)) <= eps:
+            return False
+    p0x, p0y, p1x, p1y, p2x, p2y = p
+    for nx, ny, lo, hi in qa:
+        a, b, c = p0x * nx + p0y * ny, p1x * nx + p1y * ny, p2x * nx + p2y * ny
+        if min(max(a, b, c), hi) - max(min(a, b, c), lo) <= eps:
+            return False
     return True
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from ..geometry import grid_insert
+from ..geometry import grid_insert, tri_axes, triangles_meet
 
 __all__ = ["bbox_of", "embed", "grid_insert", "grid_overlaps", "seed_coords", "tri_axes"]
 
@@ -69,25 +69,6 @@ def bbox_of(coords):
     return min(x0, x1, x2), min(y0, y1, y2), max(x0, x1, x2), max(y0, y1, y2)
 
 
-def tri_axes(c):
-    """The separating axes of triangle `c` (six floats) with its extent on each:
-    a tuple of (nx, ny, lo, hi) per side of non-zero length, computed exactly as
-    :func:`papertemplates.geometry.triangles_overlap` does, so a test on cached axes
-    gives the same answer bit for bit."""
-    out = []
-    for i in (0, 2, 4):
-        j = (i + 2) % 6
-        nx, ny = c[j + 1] - c[i + 1], c[i] - c[j]
-        ln = math.hypot(nx, ny)
-        if ln == 0.0:
-            continue
-        nx /= ln
-        ny /= ln
-        p0, p1, p2 = c[0] * nx + c[1] * ny, c[2] * nx + c[3] * ny, c[4] * nx + c[5] * ny
-        out.append((nx, ny, min(p0, p1, p2), max(p0, p1, p2)))
-    return tuple(out)
-
-
 def grid_overlaps(coords, grid: dict, bbox: list, tri: list, inv: float, eps: float,
                   skip: int = -1, since: int = 0, axes: list | None = None) -> bool:
     """Whether triangle `coords` overlaps (2.3, separating axes) a registered triangle.
@@ -135,22 +116,6 @@ def grid_overlaps(coords, grid: dict, bbox: list, tri: list, inv: float, eps: fl
                     qa = axes[q]
                     if qa is None:          # filled on first use: many slots are never met
                         qa = axes[q] = tri_axes(tri[q])
-                if _meet(coords, own, tri[q], qa, eps):
+                if triangles_meet(coords, own, tri[q], qa, eps):
                     return True
     return False
-
-
-def _meet(p, pa, q, qa, eps: float) -> bool:
-    """Separating-axis test of triangles p and q given their :func:`tri_axes` `pa`, `qa`
-    (the same answer as :func:`papertemplates.geometry.triangles_overlap`)."""
-    q0x, q0y, q1x, q1y, q2x, q2y = q
-    for nx, ny, lo, hi in pa:
-        a, b, c = q0x * nx + q0y * ny, q1x * nx + q1y * ny, q2x * nx + q2y * ny
-        if min(hi, max(a, b, c)) - max(lo, min(a, b, c)) <= eps:
-            return False
-    p0x, p0y, p1x, p1y, p2x, p2y = p
-    for nx, ny, lo, hi in qa:
-        a, b, c = p0x * nx + p0y * ny, p1x * nx + p1y * ny, p2x * nx + p2y * ny
-        if min(max(a, b, c), hi) - max(min(a, b, c), lo) <= eps:
-            return False
-    return True
