@@ -131,13 +131,14 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
     return min(nets, key=lambda net: (net.metrics.sheets, net.metrics.boundary_length))
 
 
-#: how often templates are split to open slits for tabs (each round re-places every tab)
+#: how often templates are split to open slits for tabs (each round re-places the tabs of the
+#: templates it split)
 MAX_SPLIT_ROUNDS = 3
 #: templates of at most this many faces are glued back onto a neighbour where they fit
 MERGE_MAX_FACES = 4
-#: rounds of gluing small templates back (each places every tab once)
+#: trials of gluing small templates back (each re-places the tabs of the templates it changed)
 MERGE_ROUNDS = 3
-#: rounds of moving faces across tab-less seams (each places every tab once)
+#: trials of moving faces across tab-less seams (each re-places the tabs of the templates it changed)
 MOVE_ROUNDS = 2
 
 
@@ -382,7 +383,7 @@ def _merge_small(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profi
     Each trial glues every candidate onto its best seam that fits (see :func:`merge_small`) and
     places the tabs; a join that closes a slit or loses a tab is refused and its template sits
     out until the others are accepted, then tries its next seam. At most `MERGE_ROUNDS` trials
-    (each places every tab once)."""
+    (each re-places the tabs of the templates it changed, :func:`_retab`)."""
     base, merged = tabbed, 0
     refused: set[Join] = set()
     waiting: set[int] = set()
