@@ -1,8 +1,8 @@
 """Plane geometry shared by every stage, the one kernel: rectangle fits, rotations, the
 separating-axis test (batched :func:`convex_apart`; :func:`polygons_apart`,
 :func:`triangles_overlap` and :func:`rects_apart` the same test for one pair, two triangles and
-label rectangles), the convex hull, and the spatial hash (:func:`grid_insert` / :func:`grid_near`,
-batched :func:`box_pairs`).
+label rectangles; :func:`polygons_meet` and :func:`triangles_meet` on cached axes), the convex
+hull, and the spatial hash (:func:`grid_insert` / :func:`grid_near`, batched :func:`box_pairs`).
 
 Orientation convention: a rectangle at angle ``theta`` has its w side along
 ``u = (cos t, sin t)`` and its h side along ``v = (-sin t, cos t)``. Because a
@@ -226,6 +226,41 @@ def polygons_apart(p: list, q: list, eps: float) -> bool:
             if min(max(pa), max(qa)) - max(min(pa), min(qa)) <= eps:
                 return True
     return False
+
+
+def polygon_axes(p: list) -> tuple:
+    """The separating axes of convex polygon `p` (list of (x, y)) with its extent on each: a
+    tuple of (nx, ny, lo, hi) per side of non-zero length, computed exactly as
+    :func:`polygons_apart` does, so :func:`polygons_meet` on cached axes gives its answer
+    bit for bit (a polygon tested against many others pays for its axes once)."""
+    out = []
+    n = len(p)
+    for i in range(n):
+        x0, y0 = p[i]
+        x1, y1 = p[(i + 1) % n]
+        nx, ny = y1 - y0, x0 - x1
+        ln = math.hypot(nx, ny)
+        if ln == 0.0:
+            continue
+        nx /= ln
+        ny /= ln
+        pa = [x * nx + y * ny for x, y in p]
+        out.append((nx, ny, min(pa), max(pa)))
+    return tuple(out)
+
+
+def polygons_meet(p: list, pa: tuple, q: list, qa: tuple, eps: float) -> bool:
+    """``not polygons_apart(p, q, eps)`` given their :func:`polygon_axes` `pa`, `qa`: whether
+    convex polygons p and q overlap by more than `eps` on every axis of both."""
+    for nx, ny, lo, hi in pa:
+        qp = [x * nx + y * ny for x, y in q]
+        if min(hi, max(qp)) - max(lo, min(qp)) <= eps:
+            return False
+    for nx, ny, lo, hi in qa:
+        pp = [x * nx + y * ny for x, y in p]
+        if min(max(pp), hi) - max(min(pp), lo) <= eps:
+            return False
+    return True
 
 
 def convex_apart(p: np.ndarray, q: np.ndarray, eps: float) -> np.ndarray:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config.profile import TabsProfile
-from ..geometry import grid_insert, grid_near, polygons_apart
+from ..geometry import grid_near, polygon_axes, polygons_apart, polygons_meet
 from ..mesh import Mesh
 from .seams import EdgeRoles
 
@@ -92,6 +92,28 @@ def _trapezoid(a, b, n, shape):
     a2 = a + d * s0
     b2 = b - d * s1
     return np.array([a2, b2, b2 + n * w - d * r1, a2 + n * w + d * r0])
+
+
+def _trapezoid_list(a, b, d, n, shape) -> list:
+    """:func:`_trapezoid` in plain floats, the same numbers bit for bit (the same operations in
+    the same order): a, b the seam's ends, d its unit direction (as :func:`_trapezoid` divides
+    it), n the outward normal, each (x, y). Returns the 4 corners as lists."""
+    w, s0, s1, r0, r1 = shape
+    ax, ay = a
+    bx, by = b
+    dx, dy = d
+    nx, ny = n
+    a2x, a2y = ax + dx * s0, ay + dy * s0
+    b2x, b2y = bx - dx * s1, by - dy * s1
+    return [[a2x, a2y], [b2x, b2y], [b2x + nx * w - dx * r1, b2y + ny * w - dy * r1],
+            [a2x + nx * w + dx * r0, a2y + ny * w + dy * r0]]
+
+
+def _box(poly: list) -> tuple:
+    """(x0, y0, x1, y1) of a polygon given as a list of (x, y)."""
+    xs = [p[0] for p in poly]
+    ys = [p[1] for p in poly]
+    return (min(xs), min(ys), max(xs), max(ys))
 
 
 #: mm kept above the minimum sizes: the JSON keeps 4 decimals, so a tab exactly at a minimum
@@ -221,7 +243,7 @@ def _under_partner_first(tries, under: np.ndarray, length: float):
     later = []
     for q, shape in tries:
         w, s0, s1, r0, r1 = shape
-        sa, ca, sb, cb = under[q]
+        sa, ca, sb, cb = under[q]          # floats when `under` is a list: faster than numpy scalars
         x0, x1 = s0 + r0, length - s1 - r1                 # the tab's top corners along the seam
         inside = all(sa * x - ca * w >= -1e-9 and sb * (length - x) - cb * w >= -1e-9 for x in (x0, x1))
         if inside:
@@ -279,9 +301,12 @@ def _place(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points:
         if where is None or where[old.template]:
             obstacles.add_tab(old)
     a, b, length, nrm = _side_frames(roles, face_points)
+    # the loop below runs on plain floats (one tab at a time, see _fits)
+    a_l, b_l, d_l, n_l = a.tolist(), b.tolist(), _side_dirs(a, b).tolist(), nrm.tolist()
+    side_t, sf_l = face_template[sf].tolist(), sf.tolist()
 
     prefer = _preferred_sides(mesh, roles, face_template, tabs.zigzag)    # (q,) bool
-    under = _partner_corners(mesh, roles)                                  # (q, 4)
+    under = _partner_corners(mesh, roles).tolist()                         # (q, 4)
 
     # sides grouped by seam, seams longest first
     by_seam = np.argsort(sid, kind="stable")
@@ -304,12 +329,11 @@ def _place(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points:
         done = False
         for q, shape in _under_partner_first(_tries(float(length[sides[0]]), sides, tabs), under,
                                              float(length[sides[0]])):
-            t = int(face_template[sf[q]])
-            poly = _trapezoid(a[q], b[q], nrm[q], shape)
-            box = (*poly.min(0), *poly.max(0))
-            cand = poly.tolist()
-            if _fits(cand, box, t, int(sf[q]), obstacles, eps):
-                tab = LocalTab(seam, int(roles.seam_edge[s_idx]), int(sf[q]), int(sk[q]), t, poly)
+            t = side_t[q]
+            cand = _trapezoid_list(a_l[q], b_l[q], d_l[q], n_l[q], shape)
+            box = _box(cand)
+            if _fits(cand, box, t, sf_l[q], obstacles, eps):
+                tab = LocalTab(seam, int(roles.seam_edge[s_idx]), sf_l[q], int(sk[q]), t, np.array(cand))
                 obstacles.add_tab(tab, cand, box)
                 out.append(tab)
                 done = True
@@ -329,6 +353,8 @@ class _Obstacles:
         self.lists: list[list] = []
         self.boxes: list[tuple] = []
         self.face: list[int] = []
+        #: separating axes of each slot's polygon (geometry.polygon_axes), made when first needed
+        self.axes: list[tuple | None] = []
         #: grid slot -> the tab there
         self.tab_at: dict[int, LocalTab] = {}
 
@@ -343,7 +369,28 @@ class _Obstacles:
         self.lists.append(poly)
         self.boxes.append(box)
         self.face.append(face)
-        grid_insert(self.grids.setdefault(t, {}), k, box, self.inv)
+        self.axes.append(None)
+        grid = self.grids.get(t)
+        if grid is None:
+            grid = self.grids[t] = {}
+        # geometry.grid_insert, inlined (tens of thousands of faces per placement)
+        inv = self.inv
+        iy0, iy1 = math.floor(box[1] * inv), math.floor(box[3] * inv) + 1
+        for ix in range(math.floor(box[0] * inv), math.floor(box[2] * inv) + 1):
+            for iy in range(iy0, iy1):
+                cell = grid.get((ix, iy))
+                if cell is None:
+                    grid[(ix, iy)] = [k]
+                else:
+                    cell.append(k)
+
+    def meets(self, k: int, cand: list, cand_axes: tuple, eps: float) -> bool:
+        """Whether `cand` (with its polygon_axes) overlaps slot k's polygon, as
+        ``not polygons_apart(cand, polygon, eps)`` answers, on cached axes."""
+        axes = self.axes[k]
+        if axes is None:
+            axes = self.axes[k] = polygon_axes(self.lists[k])
+        return polygons_meet(cand, cand_axes, self.lists[k], axes, eps)
 
     def near(self, t: int, box: tuple, eps: float, face: int):
         """Obstacles of template t whose boxes overlap `box`, except those of `face` itself."""
@@ -360,12 +407,14 @@ def _face_obstacles(mesh: Mesh, face_template: np.ndarray, face_points: np.ndarr
     """Every face with area, on its template's grid (cells about a tab or an edge wide); only
     the faces of `templates` ((t,) bool, by template) if given."""
     obstacles = _Obstacles(max(tabs.width, float(np.median(mesh.edge_length)) if len(mesh.edge_length) else 1.0))
-    lo, hi = face_points.min(axis=1), face_points.max(axis=1)
     keep = mesh.area > 0
     if templates is not None:
         keep &= templates[face_template]
-    for f in np.nonzero(keep)[0].tolist():
-        obstacles.add(int(face_template[f]), face_points[f].tolist(), (*lo[f], *hi[f]), f)
+    idx = np.nonzero(keep)[0]
+    pts = face_points[idx]
+    boxes = np.concatenate([pts.min(axis=1), pts.max(axis=1)], axis=1).tolist()
+    for f, t, poly, box in zip(idx.tolist(), face_template[idx].tolist(), pts.tolist(), boxes):
+        obstacles.add(t, poly, tuple(box), f)
     return obstacles
 
 
@@ -391,14 +440,26 @@ def _side_frames(roles: EdgeRoles, face_points: np.ndarray):
     return a, b, length, nrm
 
 
+def _side_dirs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(q, 2) unit direction a -> b of each side, as :func:`_trapezoid` computes it (zero-length
+    sides give nan: no tab is tried on them)."""
+    d = b - a
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return d / np.hypot(d[:, 0], d[:, 1])[:, None]
+
+
 def _fits(cand: list, box: tuple, template: int, face: int, obstacles: _Obstacles, eps: float) -> bool:
     """Whether tab `cand` on `face` collides with no face and no tab of its template.
 
     One tab at a time in plain Python: most tries fail on the first obstacle tested, which a
-    batched numpy test cannot exploit (it measured 4x slower here, see benchmarks/RESULTS.md)."""
+    batched numpy test cannot exploit (it measured 4x slower here, see benchmarks/RESULTS.md).
+    The axes of the candidate are made once for all obstacles, those of each obstacle once for
+    all candidates (the same answers as polygons_apart)."""
+    axes = None
     for k in obstacles.near(template, box, eps, face):
-        other = obstacles.lists[k]
-        if not polygons_apart(cand, other, eps) or _corner_conflict(cand, other, eps):
+        if axes is None:
+            axes = polygon_axes(cand)
+        if obstacles.meets(k, cand, axes, eps) or _corner_conflict(cand, obstacles.lists[k], eps):
             return False
     return True
 
@@ -500,7 +561,8 @@ class _Room:
 
     def __init__(self, mesh, roles, face_template, face_points, tabs, eps, placed, where, grid=None):
         self.tabs, self.eps, self.roles, self.ft = tabs, eps, roles, face_template
-        self.a, self.b, self.length, self.nrm = _side_frames(roles, face_points)
+        a, b, self.length, nrm = _side_frames(roles, face_points)
+        self.a, self.b, self.d, self.nrm = a.tolist(), b.tolist(), _side_dirs(a, b).tolist(), nrm.tolist()
         self.sides: dict[int, list[int]] = {}
         for q, s in enumerate(roles.side_seam.tolist()):
             if self.length[q] > 0:
@@ -525,15 +587,17 @@ class _Room:
 
     def _hits(self, cand: list, box: tuple, template: int, face: int, skip: set[int]):
         """Grid slots `cand` (a tab on `face`) collides with, leaving out dead ones and `skip`."""
+        axes = None
         for k in self.grid.near(template, box, self.eps, face):
             if k in self.dead or k in skip:
                 continue
-            other = self.grid.lists[k]
-            if not polygons_apart(cand, other, self.eps) or _corner_conflict(cand, other, self.eps):
+            if axes is None:
+                axes = polygon_axes(cand)
+            if self.grid.meets(k, cand, axes, self.eps) or _corner_conflict(cand, self.grid.lists[k], self.eps):
                 yield k
 
     def _shapes(self, seam: int, keys: set | None = None, narrowest: bool = False):
-        """(side, polygon (4, 2), box, key) of every tab tried on `seam`, biggest first; only
+        """(side, polygon (4 [x, y] lists), box, key) of every tab tried on `seam`, biggest first; only
         those whose key (side, where it is pulled back, side angles) is in `keys` if given,
         only the `narrowest` (min_width) ones if asked."""
         sides = self.sides.get(seam, [])
@@ -547,8 +611,8 @@ class _Room:
             key = (q, round(s0, 6), round(s1, 6), round(r0 / w, 6), round(r1 / w, 6))
             if keys is not None and key not in keys:
                 continue
-            poly = _trapezoid(self.a[q], self.b[q], self.nrm[q], shape)
-            yield q, poly, (*poly.min(0), *poly.max(0)), key
+            poly = _trapezoid_list(self.a[q], self.b[q], self.d[q], self.nrm[q], shape)
+            yield q, poly, _box(poly), key
 
     def _face_free(self, seam: int) -> set:
         """Keys of the narrowest tabs on `seam` that meet no face. A wider tab of the same key
@@ -558,14 +622,14 @@ class _Room:
             if key in out:
                 continue
             f = int(self.roles.side_face[q])
-            if all(self.grid.face[k] < 0 for k in self._hits(poly.tolist(), box, int(self.ft[f]), f, set())):
+            if all(self.grid.face[k] < 0 for k in self._hits(poly, box, int(self.ft[f]), f, set())):
                 out.add(key)
         return out
 
-    def _tab(self, seam: int, q: int, poly: np.ndarray) -> LocalTab:
+    def _tab(self, seam: int, q: int, poly: list) -> LocalTab:
         f = int(self.roles.side_face[q])
         return LocalTab(seam, int(self.roles.seam_edge[seam - 1]), f, int(self.roles.side_k[q]),
-                        int(self.ft[f]), poly)
+                        int(self.ft[f]), np.array(poly))
 
     def rescue(self, seam: int) -> bool:
         """Place a tab on `seam` by reshaping the tabs in its way; whether it got one."""
@@ -576,7 +640,7 @@ class _Room:
         for q, poly, box, _ in self._shapes(seam, keys):
             f = int(self.roles.side_face[q])
             t = int(self.ft[f])
-            cand = poly.tolist()
+            cand = poly
             hits = list(self._hits(cand, box, t, f, set()))
             if len(hits) > MAX_BLOCKERS or any(self.grid.face[k] >= 0 for k in hits):
                 continue                           # a face in the way, or too much to move
@@ -605,7 +669,7 @@ class _Room:
             for q, poly, box, _ in self._shapes(old.seam):
                 f = int(self.roles.side_face[q])
                 t = int(self.ft[f])
-                cand = poly.tolist()
+                cand = poly
                 # the new tab first: one test, and the one most shapes fail
                 if any(ot == t and (not polygons_apart(cand, op, self.eps) or _corner_conflict(cand, op, self.eps))
                        for ot, op in others):
