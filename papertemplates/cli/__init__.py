@@ -8,8 +8,11 @@ code 1, never a traceback.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 from ..errors import PapertemplatesError
 
@@ -40,11 +43,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: allocations between two young-generation collections while a command runs (Python's default: 700)
+GC_YOUNG = 50_000
+
+
+@contextmanager
+def _fewer_collections() -> Iterator[None]:
+    """Python's cyclic garbage collector run less often for one command, then as it was.
+
+    fab makes millions of small lists and tuples (tab candidates, grid cells, label boxes) and
+    keeps most of them to the end; at the default threshold the collector ran ~1500 times on the
+    dinosaur, 12 of them full passes over everything alive, ~0.8 s CPU of a 6 s run. Almost
+    none of it is cyclic garbage (numpy arrays hold no cycles), so memory stays the same."""
+    old = gc.get_threshold()
+    gc.set_threshold(GC_YOUNG, *old[1:])
+    try:
+        yield
+    finally:
+        gc.set_threshold(*old)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.run(args) or 0)
+        with _fewer_collections():
+            return int(args.run(args) or 0)
     except PapertemplatesError as exc:
         print(f"papertemplates: error: {exc}", file=sys.stderr)
         return 1
