@@ -68,25 +68,34 @@ def triangle_cells(tri: np.ndarray, shape: tuple[int, int], centres_only: bool =
 
 
 def _cells_chunk(tri, lo, w, count, start, stop, centres_only):
+    """The (triangle, cell) pairs of triangles start..stop whose cell centre lies inside.
+
+    The triangle's edges and determinant are computed once per triangle and gathered per pair
+    (the same numbers as computing them per pair, in a fraction of the memory traffic);
+    zero-area triangles, which hold no centre, are left out before the pairs are made."""
     idx = np.arange(start, stop)
+    a, b, c = tri[idx, 0], tri[idx, 1], tri[idx, 2]
+    ax, ay = a[:, 0], a[:, 1]
+    ex1, ey1 = b[:, 0] - ax, b[:, 1] - ay
+    ex2, ey2 = c[:, 0] - ax, c[:, 1] - ay
+    det = ex1 * ey2 - ey1 * ex2
+    ok = det != 0
+    idx, ax, ay, ex1, ey1, ex2, ey2, det = (v[ok] for v in (idx, ax, ay, ex1, ey1, ex2, ey2, det))
     cnt = count[idx]
     total = int(cnt.sum())
-    t = np.repeat(idx, cnt)
-    first = np.repeat(np.cumsum(cnt) - cnt, cnt)
-    off = np.arange(total) - first
-    ww = w[t]
-    ix = lo[t, 0] + off % np.maximum(ww, 1)
-    iy = lo[t, 1] + off // np.maximum(ww, 1)
-    px, py = ix + 0.5, iy + 0.5
-    a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
-    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    safe = np.where(det == 0, 1.0, det)
-    w1 = ((px - a[:, 0]) * (c[:, 1] - a[:, 1]) - (py - a[:, 1]) * (c[:, 0] - a[:, 0])) / safe
-    w2 = ((b[:, 0] - a[:, 0]) * (py - a[:, 1]) - (b[:, 1] - a[:, 1]) * (px - a[:, 0])) / safe
+    r = np.repeat(np.arange(len(idx)), cnt)                 # pair -> position in idx
+    off = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+    row, col = np.divmod(off, np.maximum(w[idx], 1)[r])
+    ix = lo[idx, 0][r] + col
+    iy = lo[idx, 1][r] + row
+    dx, dy = (ix + 0.5) - ax[r], (iy + 0.5) - ay[r]
+    d = det[r]
+    w1 = (dx * ey2[r] - dy * ex2[r]) / d
+    w2 = (ex1[r] * dy - ey1[r] * dx) / d
     w0 = 1.0 - w1 - w2
     eps = -1e-9
-    keep = (det != 0) & (w0 >= eps) & (w1 >= eps) & (w2 >= eps)
-    return t[keep], iy[keep], ix[keep], w0[keep], w1[keep], w2[keep]
+    keep = (w0 >= eps) & (w1 >= eps) & (w2 >= eps)
+    return idx[r][keep], iy[keep], ix[keep], w0[keep], w1[keep], w2[keep]
 
 
 def segment_cells(seg: np.ndarray, shape: tuple[int, int], step: float = 0.5):
