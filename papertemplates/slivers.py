@@ -56,7 +56,16 @@ def _heights(v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _normal(v, tri) -> np.ndarray:
-    n = np.cross(v[tri[1]] - v[tri[0]], v[tri[2]] - v[tri[0]])
+    return _unit_normal(v[tri[0]], v[tri[1]], v[tri[2]])
+
+
+def _unit_normal(p0: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
+    """Unit normal (3,) of the triangle p0 p1 p2 (each (3,)), zero if it has no area.
+
+    The cross product written out on floats: np.cross computes the same three differences of
+    products, at ~25 us a call of overhead, and the merge tests call this ~7000 times."""
+    e1, e2 = (p1 - p0).tolist(), (p2 - p0).tolist()
+    n = np.array([e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]])
     ln = float(np.linalg.norm(n))
     return n / ln if ln > 0 else n
 
@@ -118,11 +127,9 @@ def _merge(t: _Topo, v: np.ndarray, a: int, b: int) -> bool:
     keep = (t.around[a] | t.around[b]) - {fa, fb}
     for i in keep:
         f = t.faces[i]
-        g = tuple(a if x == b else x for x in f)
         old_n = _normal(v, f)
-        w = v.copy()
-        w[a] = mid
-        new_n = _normal(w, g)
+        # f with b (or a) moved to the midpoint, without copying v
+        new_n = _unit_normal(*(mid if x in (a, b) else v[x] for x in f))
         if np.dot(old_n, new_n) < 0.5:
             return False
     v[a] = mid
