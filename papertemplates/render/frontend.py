@@ -11,6 +11,7 @@ never cover a template.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, replace
 from typing import Protocol
 
@@ -326,6 +327,20 @@ def _layouts(style, header, legend, k):
     return out
 
 
+#: sheet -> {(id(style), cell): (style, raster)}: the PDF and the SVG of one sheet place their
+#: header and legend on the same raster, made once (entries go with their sheet)
+_OCCUPANCY: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _occupancy_once(sheet: FabSheet, style: RenderStyle, cell: float = CELL) -> np.ndarray:
+    """:func:`occupancy`, a copy of the raster made for this sheet and style if there is one."""
+    per_sheet = _OCCUPANCY.setdefault(sheet, {})
+    got = per_sheet.get((id(style), cell))
+    if got is None or got[0] is not style:
+        got = per_sheet[(id(style), cell)] = (style, occupancy(sheet, style, cell))
+    return got[1].copy()
+
+
 def occupancy(sheet: FabSheet, style: RenderStyle, cell: float = CELL) -> np.ndarray:
     """(ny, nx) bool raster of the sheet: True where something is drawn (cells of `cell` mm)."""
     shape = (int(math.ceil(sheet.height / cell)), int(math.ceil(sheet.width / cell)))
@@ -415,7 +430,7 @@ def place_blocks(sheet: FabSheet, style: RenderStyle, header: str, legend) -> li
     and the legend apart (e.g. header in the top band, legend in the bottom band);
     last, squeezed into the top and bottom bands whatever they touch.
     """
-    occ = occupancy(sheet, style)
+    occ = _occupancy_once(sheet, style)
     ny, nx = occ.shape
     clear = int(math.ceil(CLEARANCE / CELL))
     busy = binary_dilation(occ, iterations=clear) if occ.any() else occ
