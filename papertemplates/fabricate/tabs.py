@@ -245,7 +245,8 @@ def _under_partner_first(tries, under: np.ndarray, length: float):
         w, s0, s1, r0, r1 = shape
         sa, ca, sb, cb = under[q]          # floats when `under` is a list: faster than numpy scalars
         x0, x1 = s0 + r0, length - s1 - r1                 # the tab's top corners along the seam
-        inside = all(sa * x - ca * w >= -1e-9 and sb * (length - x) - cb * w >= -1e-9 for x in (x0, x1))
+        inside = (sa * x0 - ca * w >= -1e-9 and sb * (length - x0) - cb * w >= -1e-9
+                  and sa * x1 - ca * w >= -1e-9 and sb * (length - x1) - cb * w >= -1e-9)
         if inside:
             yield q, shape
         else:
@@ -305,12 +306,14 @@ def _place(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points:
     a_l, b_l, d_l, n_l = a.tolist(), b.tolist(), _side_dirs(a, b).tolist(), nrm.tolist()
     side_t, sf_l = face_template[sf].tolist(), sf.tolist()
 
-    prefer = _preferred_sides(mesh, roles, face_template, tabs.zigzag)    # (q,) bool
-    under = _partner_corners(mesh, roles).tolist()                         # (q, 4)
+    prefer = _preferred_sides(mesh, roles, face_template, tabs.zigzag).tolist()    # (q,) bool
+    under = _partner_corners(mesh, roles).tolist()                                  # (q, 4)
+    len_l, sk_l, edge_l = length.tolist(), sk.tolist(), roles.seam_edge.tolist()
 
     # sides grouped by seam, seams longest first
     by_seam = np.argsort(sid, kind="stable")
-    starts = np.searchsorted(sid[by_seam], np.arange(1, n_seams + 2))
+    starts = np.searchsorted(sid[by_seam], np.arange(1, n_seams + 2)).tolist()
+    by_seam_l = by_seam.tolist()
     seam_len = mesh.edge_length[roles.seam_edge]
     out: list[LocalTab] = list(placed)
     tabless: list[int] = []
@@ -319,21 +322,21 @@ def _place(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points:
         wanted = np.zeros(n_seams, bool)
         wanted[np.asarray(only, dtype=np.int64) - 1] = True
         order = order[wanted[order]]
-    for s_idx in order:
-        seam = int(s_idx) + 1
-        sides = [int(q) for q in by_seam[starts[s_idx]:starts[s_idx + 1]] if length[q] > 0]
-        if not sides or length[sides[0]] < tabs.min_length + SIZE_SLACK:   # no tab within bounds fits
+    shortest = tabs.min_length + SIZE_SLACK
+    for s_idx in order.tolist():
+        seam = s_idx + 1
+        sides = [q for q in by_seam_l[starts[s_idx]:starts[s_idx + 1]] if len_l[q] > 0]
+        if not sides or len_l[sides[0]] < shortest:   # no tab within bounds fits
             tabless.append(seam)
             continue
         sides.sort(key=lambda q: not prefer[q])
         done = False
-        for q, shape in _under_partner_first(_tries(float(length[sides[0]]), sides, tabs), under,
-                                             float(length[sides[0]])):
+        for q, shape in _under_partner_first(_tries(len_l[sides[0]], sides, tabs), under, len_l[sides[0]]):
             t = side_t[q]
             cand = _trapezoid_list(a_l[q], b_l[q], d_l[q], n_l[q], shape)
             box = _box(cand)
             if _fits(cand, box, t, sf_l[q], obstacles, eps):
-                tab = LocalTab(seam, int(roles.seam_edge[s_idx]), sf_l[q], int(sk[q]), t, np.array(cand))
+                tab = LocalTab(seam, edge_l[s_idx], sf_l[q], sk_l[q], t, np.array(cand))
                 obstacles.add_tab(tab, cand, box)
                 out.append(tab)
                 done = True
