@@ -287,7 +287,9 @@ def convex_apart(p: np.ndarray, q: np.ndarray, eps: float) -> np.ndarray:
     q = np.asarray(q, dtype=np.float64)
     m = max(len(p), len(q))
     # every side of both polygons gives an axis: (m, k + l)
-    sides = [np.broadcast_to(poly[:, np.r_[1:poly.shape[1], 0]] - poly, (m, poly.shape[1], 2)) for poly in (p, q)]
+    sides = [np.concatenate([poly[:, 1:], poly[:, :1]], axis=1) - poly for poly in (p, q)]
+    if len(p) != len(q):
+        sides = [np.broadcast_to(sd, (m, sd.shape[1], 2)) for sd in sides]
     side = np.concatenate(sides, axis=1)                                    # (m, k + l, 2)
     nx, ny = side[..., 1], -side[..., 0]
     ln = np.hypot(nx, ny)

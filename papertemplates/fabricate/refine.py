@@ -11,6 +11,7 @@ a valid net: a branch of the growth tree is connected, and so is what remains.
 
 from __future__ import annotations
 
+import heapq
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,24 +75,11 @@ def _split_one(tpl: Template, pairs: list[tuple[int, int]]) -> list[Template]:
     for n, path in enumerate(paths):
         for c in path:
             users.setdefault(c, []).append(n)
-    count = {c: len(u) for c, u in users.items()}
-    size = _subtree_sizes(parent, alive)
-    together = [True] * len(paths)
-    cuts: list[int] = []
-    while count:
-        best = max(count, key=lambda c: (count[c], -size[c]))
-        if count[best] <= 0:
-            break
-        alive[best] = False
-        cuts.append(best)
-        for n in users[best]:
-            if together[n]:
-                together[n] = False
-                for c in paths[n]:
-                    count[c] -= 1
-        count = {c: v for c, v in count.items() if v > 0}
+    cuts = _greedy_cuts(paths, users, _subtree_sizes(parent, alive))
     if not cuts:
         return [tpl]
+    for c in cuts:
+        alive[c] = False
     root = _roots(parent, alive)
     # a piece comes after the piece it hangs from: roots higher in the tree first
     depth = [0] * k
@@ -100,11 +88,41 @@ def _split_one(tpl: Template, pairs: list[tuple[int, int]]) -> list[Template]:
             depth[i] = depth[p] + 1
     order = [r for r in range(k) if parent[r] < 0] + sorted(cuts, key=lambda c: depth[c])
     pieces = []
+    root_of = np.array(root)
     for r in order:
-        keep = np.array([root[i] == r for i in range(k)])
+        keep = root_of == r
         if keep.any():
             pieces.append(_take(tpl, keep))
     return pieces
+
+
+def _greedy_cuts(paths: list[list[int]], users: dict[int, list[int]], size: list[int]) -> list[int]:
+    """The links to cut, in order: each time the link on most paths still joined, on a tie the
+    one with the smallest branch, then the one first in `users` (as ``max`` over the links in
+    that order would pick). A heap of (count, size, position) with stale entries skipped: the
+    counts only fall, so a link's newest entry is its true count.
+
+    paths : the links on each pair's tree path; users : link -> the paths it is on"""
+    count = {c: len(u) for c, u in users.items()}
+    position = {c: i for i, c in enumerate(users)}
+    heap = [(-n, size[c], position[c], c) for c, n in count.items()]
+    heapq.heapify(heap)
+    together = [True] * len(paths)
+    cuts: list[int] = []
+    while heap:
+        n, _, _, best = heapq.heappop(heap)
+        if -n != count[best] or count[best] <= 0:
+            continue                         # stale: the link's count fell since
+        cuts.append(best)
+        for p in users[best]:
+            if together[p]:
+                together[p] = False
+                for c in paths[p]:
+                    count[c] -= 1
+                    if c != best and count[c] > 0:
+                        heapq.heappush(heap, (-count[c], size[c], position[c], c))
+        count[best] = 0
+    return cuts
 
 
 def _breadth_first(n: int, starts, neighbours) -> list[int]:
@@ -238,13 +256,14 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
     Returns the new template list and the joins made.
     """
     n = mesh.n_faces
-    owner = np.full(n, -1, np.int64)
+    owner_arr = np.full(n, -1, np.int64)
     for i, t in enumerate(templates):
-        owner[t.faces] = i
+        owner_arr[t.faces] = i
+    owner = owner_arr.tolist()           # plain ints: read face by face below
     pieces: list[Template | None] = list(templates)
     shapes = _Shapes(pieces)
     joins: list[Join] = []
-    nb, nbs = mesh.neighbor, mesh.neighbor_side
+    nb, nbs, side_length = mesh.neighbor, mesh.neighbor_side, mesh.side_length
     for i in range(len(pieces)):
         small = pieces[i]
         if small is None or int(small.faces[0]) in exclude:
@@ -257,17 +276,22 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
         # merged template, so neighbours sharing fewest come first
         options = []
         shared: dict[int, int] = {}
-        for p, f in enumerate(small.faces.tolist()):
+        faces = small.faces
+        nb_rows, nbs_rows, len_rows = nb[faces].tolist(), nbs[faces].tolist(), side_length[faces].tolist()
+        for p, f in enumerate(faces.tolist()):
             for k in range(3):
-                g = int(nb[f, k])
-                if g < 0 or owner[g] == i or owner[g] < 0 or pieces[owner[g]] is None:
+                g = nb_rows[p][k]
+                if g < 0:
                     continue
-                shared[int(owner[g])] = shared.get(int(owner[g]), 0) + 1
-                if Join(seed, f, k) not in refused:
-                    options.append((-float(mesh.side_length[f, k]), p, k, g, int(nbs[f, k])))
-        ranked = sorted((shared[int(owner[g])], length, p, k, g, j) for length, p, k, g, j in options)
+                og = owner[g]
+                if og == i or og < 0 or pieces[og] is None:
+                    continue
+                shared[og] = shared.get(og, 0) + 1
+                if not refused or Join(seed, f, k) not in refused:
+                    options.append((-len_rows[p][k], p, k, g, nbs_rows[p][k]))
+        ranked = sorted((shared[owner[g]], length, p, k, g, j) for length, p, k, g, j in options)
         for _, _, p, k, g, j in ranked:
-            ti = int(owner[g])
+            ti = owner[g]
             host = pieces[ti]
             if host is None:
                 continue
@@ -289,7 +313,8 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
             pieces[ti] = Template(np.concatenate([host.faces, small.faces[order]]),
                                   np.concatenate([host.points, moved[order]]),
                                   np.concatenate([host.parent, new_parent]), host.sheet, host.rotation)
-            owner[small.faces] = ti
+            for f in small.faces.tolist():
+                owner[f] = ti
             pieces[i] = None
             shapes.forget(ti)
             joins.append(Join(seed, int(small.faces[p]), k))
