@@ -84,8 +84,10 @@ def _cells_chunk(tri, lo, w, count, start, stop, centres_only):
     cnt = count[idx]
     total = int(cnt.sum())
     r = np.repeat(np.arange(len(idx)), cnt)                 # pair -> position in idx
-    off = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-    row, col = np.divmod(off, np.maximum(w[idx], 1)[r])
+    # int32 where it holds: numpy's int64 division is several times slower
+    small = np.int32 if total < 2 ** 31 else np.int64
+    off = np.arange(total, dtype=small) - np.repeat((np.cumsum(cnt) - cnt).astype(small), cnt)
+    row, col = np.divmod(off, np.maximum(w[idx], 1).astype(small)[r])
     ix = lo[idx, 0][r] + col
     iy = lo[idx, 1][r] + row
     dx, dy = (ix + 0.5) - ax[r], (iy + 0.5) - ay[r]
