@@ -2,6 +2,7 @@
 
     python benchmarks/bench_fab.py [--height 200mm] [--profile a4-print] [MESH ...]
     python benchmarks/bench_fab.py --stages [--set unfold.strategy=1] [--height 150mm] MESH ...
+    python benchmarks/bench_fab.py --runs 3 [--code DIR] [--set unfold.strategy=1] [--height 150mm] MESH ...
 
 For each mesh: the fabrication stage alone (tabs, labels, layout, ...) and then the
 whole command as a user runs it, writing the PDF, the SVGs and the JSON into a
@@ -11,13 +12,22 @@ temporary folder, with the sizes of what it wrote.
 (time.process_time) and wall seconds: the stages are found by wrapping the functions
 fabricate() and the command call (by name, so a renamed step shows up as "other").
 CPU time is the number to compare on a loaded machine.
+
+``--runs N`` runs ``python -m papertemplates fab MESH ... -o TMP`` N times as a new process
+each (imports included, as a user's command), from the checkout `--code DIR` (default this
+one), and prints each run's wall seconds, CPU seconds (user + sys of the process) and the load
+average beside them; then the files' digest, so two checkouts' outputs can be compared.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import hashlib
 import io
+import os
+import resource
+import subprocess
 import sys
 import tempfile
 import time
@@ -91,6 +101,28 @@ def stage_table(path: Path, profile: str, sets: list[str]) -> dict:
     return totals
 
 
+def whole_runs(path: Path, profile: str, sets: list[str], runs: int, code: Path) -> None:
+    """Wall and CPU seconds of `runs` fresh `fab` processes from checkout `code` (see --runs)."""
+    prof = ROOT / "profiles" / f"{profile}.yaml"
+    cmd = [sys.executable, "-m", "papertemplates", "fab", str(path), "--profile",
+           str(prof) if prof.exists() else profile, *sum((["--set", s] for s in sets), [])]
+    print(f"{path.name} ({', '.join(sets) or 'profile defaults'}), code {code}: run | wall s | CPU s | load")
+    for k in range(runs):
+        with tempfile.TemporaryDirectory() as out:
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            w = time.perf_counter()
+            subprocess.run([*cmd, "-o", out], cwd=code, check=True, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL)
+            wall = time.perf_counter() - w
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+            digest = hashlib.sha1()
+            for f in sorted(Path(out).iterdir()):
+                digest.update(f.name.encode() + f.read_bytes())
+        load = " ".join(f"{x:.2f}" for x in os.getloadavg())
+        print(f"| {k + 1} | {wall:.2f} | {cpu:.2f} | {load} |   files {digest.hexdigest()[:12]}", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("meshes", nargs="*")
@@ -98,8 +130,15 @@ def main() -> None:
     ap.add_argument("--height", default=None, help="model.height, e.g. 200mm (default: the profile's)")
     ap.add_argument("--set", dest="sets", action="append", default=[], help="profile override, e.g. unfold.strategy=1")
     ap.add_argument("--stages", action="store_true", help="CPU and wall seconds per stage of the whole command")
+    ap.add_argument("--runs", type=int, default=0, help="time N fresh fab processes (imports included)")
+    ap.add_argument("--code", type=Path, default=ROOT, help="with --runs: the checkout to run (default this one)")
     args = ap.parse_args()
     sets = ([f"model.height={args.height}"] if args.height else []) + args.sets
+    if args.runs:
+        for name in args.meshes or MESHES:
+            path = Path(name) if Path(name).exists() else DATA / name
+            whole_runs(path.resolve(), args.profile, sets, args.runs, args.code.resolve())
+        return
     if args.stages:
         for name in args.meshes or MESHES:
             path = Path(name) if Path(name).exists() else DATA / name
