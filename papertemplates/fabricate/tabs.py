@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config.profile import TabsProfile
-from ..geometry import grid_near, polygon_axes, polygons_apart, polygons_meet
+from ..geometry import grid_near, polygon_axes, polygons_meet
 from ..mesh import Mesh
 from .seams import EdgeRoles
 
@@ -566,6 +566,8 @@ class _Room:
         self.tabs, self.eps, self.roles, self.ft = tabs, eps, roles, face_template
         a, b, self.length, nrm = _side_frames(roles, face_points)
         self.a, self.b, self.d, self.nrm = a.tolist(), b.tolist(), _side_dirs(a, b).tolist(), nrm.tolist()
+        # plain ints for the loops below: side -> face, face -> template
+        self.sf, self.ft_l = roles.side_face.tolist(), face_template.tolist()
         self.sides: dict[int, list[int]] = {}
         for q, s in enumerate(roles.side_seam.tolist()):
             if self.length[q] > 0:
@@ -588,9 +590,9 @@ class _Room:
     def live(self) -> list[LocalTab]:
         return self.outside + [t for k, t in self.tab_at.items() if k not in self.dead]
 
-    def _hits(self, cand: list, box: tuple, template: int, face: int, skip: set[int]):
-        """Grid slots `cand` (a tab on `face`) collides with, leaving out dead ones and `skip`."""
-        axes = None
+    def _hits(self, cand: list, box: tuple, template: int, face: int, skip: set[int], axes: tuple | None = None):
+        """Grid slots `cand` (a tab on `face`; its polygon_axes if known) collides with, leaving
+        out dead ones and `skip`."""
         for k in self.grid.near(template, box, self.eps, face):
             if k in self.dead or k in skip:
                 continue
@@ -607,11 +609,12 @@ class _Room:
         if not sides:
             return
         w_min = self.tabs.min_width + SIZE_SLACK
+        want_key = keys is not None or narrowest
         for q, shape in _tries(float(self.length[sides[0]]), sides, self.tabs):
             w, s0, s1, r0, r1 = shape
             if narrowest and abs(w - w_min) > 1e-9:
                 continue
-            key = (q, round(s0, 6), round(s1, 6), round(r0 / w, 6), round(r1 / w, 6))
+            key = (q, round(s0, 6), round(s1, 6), round(r0 / w, 6), round(r1 / w, 6)) if want_key else None
             if keys is not None and key not in keys:
                 continue
             poly = _trapezoid_list(self.a[q], self.b[q], self.d[q], self.nrm[q], shape)
@@ -624,8 +627,8 @@ class _Room:
         for q, poly, box, key in self._shapes(seam, narrowest=True):
             if key in out:
                 continue
-            f = int(self.roles.side_face[q])
-            if all(self.grid.face[k] < 0 for k in self._hits(poly, box, int(self.ft[f]), f, set())):
+            f = self.sf[q]
+            if all(self.grid.face[k] < 0 for k in self._hits(poly, box, self.ft_l[f], f, set())):
                 out.add(key)
         return out
 
@@ -641,8 +644,8 @@ class _Room:
             return False
         tries = 0
         for q, poly, box, _ in self._shapes(seam, keys):
-            f = int(self.roles.side_face[q])
-            t = int(self.ft[f])
+            f = self.sf[q]
+            t = self.ft_l[f]
             cand = poly
             hits = list(self._hits(cand, box, t, f, set()))
             if len(hits) > MAX_BLOCKERS or any(self.grid.face[k] >= 0 for k in hits):
@@ -665,19 +668,22 @@ class _Room:
         (template, polygon) and of each other; None when one has none."""
         new: list[LocalTab] = []
         gone = set(hits)
+        eps = self.eps
+        keep_axes = (keep[0], keep[1], polygon_axes(keep[1]))
         for k in hits:
             old = self.tab_at[k]
             got = None
-            others = [keep] + [(m.template, m.polygon.tolist()) for m in new]
+            others = [keep_axes] + [(m.template, p, polygon_axes(p)) for m in new for p in [m.polygon.tolist()]]
             for q, poly, box, _ in self._shapes(old.seam):
-                f = int(self.roles.side_face[q])
-                t = int(self.ft[f])
+                f = self.sf[q]
+                t = self.ft_l[f]
                 cand = poly
+                axes = polygon_axes(cand)
                 # the new tab first: one test, and the one most shapes fail
-                if any(ot == t and (not polygons_apart(cand, op, self.eps) or _corner_conflict(cand, op, self.eps))
-                       for ot, op in others):
+                if any(ot == t and (polygons_meet(cand, axes, op, oa, eps) or _corner_conflict(cand, op, eps))
+                       for ot, op, oa in others):
                     continue
-                if next(self._hits(cand, box, t, f, gone), None) is not None:
+                if next(self._hits(cand, box, t, f, gone, axes), None) is not None:
                     continue
                 got = self._tab(old.seam, q, poly)
                 break
