@@ -197,3 +197,22 @@ def test_the_cli_sets_the_gc_threshold_for_a_command_and_restores_it():
     with pytest.raises(RuntimeError), cli._fewer_collections():
         raise RuntimeError("a failing command")
     assert gc.get_threshold() == before
+
+
+def test_z_buffer_winners_are_the_sorted_ones_ties_included():
+    from papertemplates.render.assembly import _front_most
+
+    rng = np.random.default_rng(5)
+    n_cells = 400
+    cell = rng.integers(0, n_cells - 50, 5000)                 # the last 50 cells stay empty
+    z = np.round(rng.normal(size=5000), 1)                     # many equal depths in a cell: ties
+    z[::97] = -0.0
+    z[1::97] = 0.0                                              # signed zeros compare equal
+    order = np.lexsort((z, cell))                               # the sort it replaces
+    last = np.r_[cell[order][1:] != cell[order][:-1], True]
+    want_cell, want_pair = cell[order][last], order[last]
+    got_cell, got_pair = _front_most(cell, z, n_cells)
+    assert np.array_equal(got_cell, want_cell) and np.array_equal(got_pair, want_pair)
+    assert len(got_cell) == len(np.unique(cell)) < n_cells
+    empty = _front_most(np.zeros(0, np.int64), np.zeros(0), 10)
+    assert len(empty[0]) == len(empty[1]) == 0

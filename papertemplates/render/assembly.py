@@ -283,11 +283,10 @@ def draw_views(backend: Backend, style: RenderStyle, mesh: Mesh, ftemp: np.ndarr
         t_idx, iy, ix, w0, w1, w2 = triangle_cells(cells_tri, (ny, nx), centres_only=True)
         z = w0 * depth[t_idx, 0] + w1 * depth[t_idx, 1] + w2 * depth[t_idx, 2]
         cell = iy * nx + ix
-        order = np.lexsort((z, cell))
         # a view that sees the model edge-on (a flat mesh whose plane holds the view axis)
         # covers no cell: nothing wins, the faces are still drawn as lines of zero width
-        last = np.r_[cell[order][1:] != cell[order][:-1], True] if len(cell) else np.zeros(0, dtype=bool)
-        win_cell, win_face = cell[order][last], t_idx[order][last]
+        win_cell, win_pair = _front_most(cell, z, ny * nx)
+        win_face = t_idx[win_pair]
         shown = np.zeros(len(F), dtype=bool)
         shown[win_face] = True
 
@@ -345,6 +344,21 @@ def draw_views(backend: Backend, style: RenderStyle, mesh: Mesh, ftemp: np.ndarr
             _number(backend, style, text, x, y, r)
             discs.append((x, y, r))
             labels_done[t] = True
+
+
+def _front_most(cell: np.ndarray, z: np.ndarray, n_cells: int) -> tuple[np.ndarray, np.ndarray]:
+    """The z-buffer's winners: each covered cell (ascending) and the pair nearest the viewer
+    there (largest z; on a tie the last pair, as a stable sort by cell then z ends with).
+
+    Two scatter-maxima instead of sorting every pair (a lexsort of ~150 000 pairs per view).
+    cell : (p,) int64 cell of each pair, z : (p,) float64 its depth. Returns (c,) int64 twice."""
+    zmax = np.full(n_cells, -np.inf)
+    np.maximum.at(zmax, cell, z)
+    top = np.nonzero(z == zmax[cell])[0]
+    win = np.full(n_cells, -1, dtype=np.int64)
+    np.maximum.at(win, cell[top], top)
+    win_cell = np.nonzero(win >= 0)[0]
+    return win_cell, win[win_cell]
 
 
 def _fill_faces(backend: Backend, tri: np.ndarray, rgb: np.ndarray) -> None:
