@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config.profile import TabsProfile
-from ..geometry import grid_near, polygon_axes, polygons_meet
+from ..geometry import grid_insert, grid_near, polygon_axes, polygons_meet
 from ..mesh import Mesh
 from .seams import EdgeRoles
 
@@ -236,14 +236,15 @@ def _partner_corners(mesh: Mesh, roles: EdgeRoles) -> np.ndarray:
     return out
 
 
-def _under_partner_first(tries, under: np.ndarray, length: float):
+def _under_partner_first(tries, under: list, length: float):
     """`tries` (side, shape) reordered: first those whose tab, folded under the partner face,
     stays inside it (so it cannot poke out past the partner's other edges on a convex part),
-    then the rest in their order. under : (q, 4) from :func:`_partner_corners`."""
+    then the rest in their order. under : :func:`_partner_corners` as a list of (q,) 4-tuples
+    (plain floats: faster here than numpy scalars)."""
     later = []
     for q, shape in tries:
         w, s0, s1, r0, r1 = shape
-        sa, ca, sb, cb = under[q]          # floats when `under` is a list: faster than numpy scalars
+        sa, ca, sb, cb = under[q]
         x0, x1 = s0 + r0, length - s1 - r1                 # the tab's top corners along the seam
         inside = (sa * x0 - ca * w >= -1e-9 and sb * (length - x0) - cb * w >= -1e-9
                   and sa * x1 - ca * w >= -1e-9 and sb * (length - x1) - cb * w >= -1e-9)
@@ -376,16 +377,7 @@ class _Obstacles:
         grid = self.grids.get(t)
         if grid is None:
             grid = self.grids[t] = {}
-        # geometry.grid_insert, inlined (tens of thousands of faces per placement)
-        inv = self.inv
-        iy0, iy1 = math.floor(box[1] * inv), math.floor(box[3] * inv) + 1
-        for ix in range(math.floor(box[0] * inv), math.floor(box[2] * inv) + 1):
-            for iy in range(iy0, iy1):
-                cell = grid.get((ix, iy))
-                if cell is None:
-                    grid[(ix, iy)] = [k]
-                else:
-                    cell.append(k)
+        grid_insert(grid, k, box, self.inv)
 
     def meets(self, k: int, cand: list, cand_axes: tuple, eps: float) -> bool:
         """Whether `cand` (with its polygon_axes) overlaps slot k's polygon, as
