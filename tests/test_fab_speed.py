@@ -216,3 +216,45 @@ def test_z_buffer_winners_are_the_sorted_ones_ties_included():
     assert len(got_cell) == len(np.unique(cell)) < n_cells
     empty = _front_most(np.zeros(0, np.int64), np.zeros(0), 10)
     assert len(empty[0]) == len(empty[1]) == 0
+
+
+def _cuts_by_max(paths, users, size):
+    """The split's greedy multicut as it was written before the heap: max over the links each time."""
+    count = {c: len(u) for c, u in users.items()}
+    together = [True] * len(paths)
+    cuts = []
+    while count:
+        best = max(count, key=lambda c: (count[c], -size[c]))
+        cuts.append(best)
+        for n in users[best]:
+            if together[n]:
+                together[n] = False
+                for c in paths[n]:
+                    count[c] -= 1
+        count = {c: v for c, v in count.items() if v > 0}
+    return cuts
+
+
+def test_split_cuts_are_those_of_the_max_loop_on_random_trees():
+    from papertemplates.fabricate.refine import _greedy_cuts, _path_links, _subtree_sizes
+
+    rng = np.random.default_rng(6)
+    n_cuts = 0
+    for trial in range(60):
+        k = int(rng.integers(2, 400))
+        # trees from bushy to a long chain (a big mesh's templates grow long paths)
+        reach = 1 + int(rng.integers(0, 3) * k // 2)
+        parent = [-1] + [int(rng.integers(max(0, i - reach), i)) for i in range(1, k)]
+        alive = [p >= 0 for p in parent]
+        pairs = rng.integers(0, k, size=(int(rng.integers(1, 3 * k)), 2)).tolist()
+        paths = [p for p in (_path_links(parent, alive, a, b) for a, b in pairs) if p]
+        users: dict[int, list[int]] = {}
+        for n, path in enumerate(paths):
+            for c in path:
+                users.setdefault(c, []).append(n)
+        size = _subtree_sizes(parent, alive)
+        want = _cuts_by_max(paths, users, size)
+        assert _greedy_cuts(paths, users, size) == want, trial
+        n_cuts += len(want)
+    assert n_cuts > 500
+    assert _greedy_cuts([], {}, []) == []

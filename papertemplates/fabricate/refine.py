@@ -99,29 +99,33 @@ def _split_one(tpl: Template, pairs: list[tuple[int, int]]) -> list[Template]:
 def _greedy_cuts(paths: list[list[int]], users: dict[int, list[int]], size: list[int]) -> list[int]:
     """The links to cut, in order: each time the link on most paths still joined, on a tie the
     one with the smallest branch, then the one first in `users` (as ``max`` over the links in
-    that order would pick). A heap of (count, size, position) with stale entries skipped: the
-    counts only fall, so a link's newest entry is its true count.
+    that order would pick).
 
+    A heap of (count, size, position) kept lazily: counts only fall, so an entry's count is at
+    least its link's; the top is re-filed with its true count until it holds it, and is then
+    the one ``max`` would pick. No entry per decrement (paths on a big mesh are long).
     paths : the links on each pair's tree path; users : link -> the paths it is on"""
     count = {c: len(u) for c, u in users.items()}
-    position = {c: i for i, c in enumerate(users)}
-    heap = [(-n, size[c], position[c], c) for c, n in count.items()]
+    heap = [(-n, size[c], pos, c) for pos, (c, n) in enumerate(count.items())]
     heapq.heapify(heap)
     together = [True] * len(paths)
     cuts: list[int] = []
     while heap:
-        n, _, _, best = heapq.heappop(heap)
-        if -n != count[best] or count[best] <= 0:
-            continue                         # stale: the link's count fell since
+        n, s, pos, best = heap[0]
+        now = count[best]
+        if now <= 0:
+            heapq.heappop(heap)
+            continue
+        if -n != now:
+            heapq.heapreplace(heap, (-now, s, pos, best))
+            continue
+        heapq.heappop(heap)
         cuts.append(best)
         for p in users[best]:
             if together[p]:
                 together[p] = False
                 for c in paths[p]:
                     count[c] -= 1
-                    if c != best and count[c] > 0:
-                        heapq.heappush(heap, (-count[c], size[c], position[c], c))
-        count[best] = 0
     return cuts
 
 
