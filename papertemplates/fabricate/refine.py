@@ -299,7 +299,7 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
             host = pieces[ti]
             if host is None:
                 continue
-            lo, hi, hull, at = shapes.of(ti)
+            lo, hi, at = shapes.of(ti)
             gpos = at[g]
             # f's vertex k is g's vertex j+1, f's vertex k+1 is g's vertex j
             rot, off = _rigid(small.points[p, k], small.points[p, (k + 1) % 3],
@@ -308,7 +308,8 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
             if not _apart(moved, host.points, eps, lo, hi):
                 continue
             # whether points fit a rectangle turned any way depends on their hull alone
-            if find_fit_angle(np.concatenate([hull, moved.reshape(-1, 2)]), sheet.width, sheet.height) is None:
+            if find_fit_angle(np.concatenate([shapes.hull(ti), moved.reshape(-1, 2)]), sheet.width,
+                              sheet.height) is None:
                 continue
             # the small template's tree, re-rooted at face p, hangs from the host's face g
             order, parent = _reroot(small.parent, p)
@@ -328,36 +329,52 @@ def merge_small(mesh, templates: list[Template], sheet, max_faces: int, eps: flo
 
 
 class _Shapes:
-    """Per template (by index into a list that changes): its faces' boxes (n, 2) twice, its hull
-    (h, 2) and each face's position, computed when first asked until the template changes."""
+    """Per template (by index into a list that changes): its faces' boxes (n, 2) twice and each
+    face's position, and apart from them its hull (h, 2) (asked only by joins that overlap
+    nothing, most do not get that far), each computed when first asked until the template
+    changes."""
 
     def __init__(self, pieces: list):
         self.pieces = pieces
         self.cache: dict[int, tuple] = {}
+        self.hulls: dict[int, np.ndarray] = {}
 
-    def of(self, ti: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[int, int]]:
+    def of(self, ti: int) -> tuple[np.ndarray, np.ndarray, dict[int, int]]:
         got = self.cache.get(ti)
         if got is None:
             t = self.pieces[ti]
-            got = (t.points.min(axis=1), t.points.max(axis=1), convex_hull(t.points.reshape(-1, 2)),
-                   {f: q for q, f in enumerate(t.faces.tolist())})
+            got = (t.points.min(axis=1), t.points.max(axis=1), {f: q for q, f in enumerate(t.faces.tolist())})
             self.cache[ti] = got
+        return got
+
+    def hull(self, ti: int) -> np.ndarray:
+        got = self.hulls.get(ti)
+        if got is None:
+            got = self.hulls[ti] = convex_hull(self.pieces[ti].points.reshape(-1, 2))
         return got
 
     def forget(self, ti: int) -> None:
         self.cache.pop(ti, None)
+        self.hulls.pop(ti, None)
 
 
 def _apart(a: np.ndarray, b: np.ndarray, eps: float, blo: np.ndarray | None = None,
            bhi: np.ndarray | None = None) -> bool:
     """Whether no triangle of a (m, 3, 2) overlaps one of b (n, 3, 2): the separating-axis test on
-    the pairs whose bounding boxes meet (b's boxes (n, 2) given if known)."""
+    the pairs whose bounding boxes meet (b's boxes (n, 2) given if known).
+
+    b's faces are first kept only where their boxes meet the box around all of a (a necessary
+    condition for meeting any one of a's): on a large template most are far away."""
     alo, ahi = a.min(axis=1), a.max(axis=1)
     if blo is None or bhi is None:
         blo, bhi = b.min(axis=1), b.max(axis=1)
+    near = np.nonzero(((alo.min(axis=0) < bhi - eps) & (ahi.max(axis=0) > blo + eps)).all(axis=1))[0]
+    if not len(near):
+        return True
+    blo, bhi = blo[near], bhi[near]
     meet = ((alo[:, None, :] < bhi[None, :, :] - eps) & (ahi[:, None, :] > blo[None, :, :] + eps)).all(axis=2)
     i, j = np.nonzero(meet)
-    return bool(convex_apart(a[i], b[j], eps).all()) if len(i) else True
+    return bool(convex_apart(a[i], b[near[j]], eps).all()) if len(i) else True
 
 
 def _reroot(parent: np.ndarray, root: int) -> tuple[list[int], list[int]]:
