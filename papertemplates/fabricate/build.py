@@ -77,6 +77,32 @@ PATIENCE = 800
 STEPS_ENV = "PAPERTEMPLATES_OPTIMIZE_STEPS"
 
 
+#: nets the optimizer hands over (each worker's best and the bests it replaced last): the one
+#: with the fewest pieces and tab-less seams once its tabs are placed and its slits split is used
+CANDIDATES = 8
+
+
+def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profile, eps: float,
+                   tol: Tolerance) -> Net:
+    """The net of `nets` with the lowest cost after its tabs are placed and its blocked slits
+    split (:func:`_split_for_tabs`): the optimizer's balanced cost with the pieces as cut and
+    every seam left without a tab (:func:`papertemplates.optimize.search.tabbed_cost`); the
+    first of the lowest on a tie. The search scores its nets without the fabrication's tabs, so
+    a net it ranks lower may need fewer splits."""
+    if len(nets) == 1:
+        return nets[0]
+    from ..optimize.search import tabbed_cost
+
+    mean_len = float(mm.side_length[mm.neighbor >= 0].mean())
+    costs = []
+    for net in nets:
+        tabbed, _ = _split_for_tabs(mm, list(net.templates), sheet, profile, eps, tol)
+        costs.append(tabbed_cost(net.metrics.boundary_length, mean_len, len(tabbed.templates), len(tabbed.tabless)))
+    best = min(range(len(nets)), key=lambda i: (costs[i], i))
+    return replace(nets[best], settings={**nets[best].settings, "candidates": len(nets), "candidate": best,
+                                         "candidate_costs": [round(c, 3) for c in costs]})
+
+
 def _fixed_steps() -> int | None:
     v = os.environ.get(STEPS_ENV)
     if v is None or v == "":
@@ -90,10 +116,11 @@ def _fixed_steps() -> int | None:
     return n
 
 
-def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progress=None) -> Net:
+def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progress=None,
+            eps: float = 0.0, tol: Tolerance = TOL) -> Net:
     u = profile.unfold
     if u.strategy == "optimize" and u.time_budget > 0:
-        from ..optimize import TabRoom, optimize
+        from ..optimize import TabRoom, optimize_candidates
 
         t = profile.tabs
         # the smallest tab: min_width at the steepest sides tabs.py falls back to
@@ -102,9 +129,10 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
         steps = _fixed_steps()
         try:
             # fixed steps run on one worker (a fixed net); else the optimizer's own choice of workers
-            net = optimize(mesh, sheet, budget_s=u.time_budget, seed=u.seed, pack=False, tabs=room,
-                           progress=progress, patience=PATIENCE, iterations=steps,
-                           workers=1 if steps is not None else None)
+            nets = optimize_candidates(mesh, sheet, budget_s=u.time_budget, seed=u.seed, tabs=room,
+                                       progress=progress, patience=PATIENCE, iterations=steps,
+                                       workers=1 if steps is not None else None,
+                                       keep=CANDIDATES if t.enabled else 1)
         except SheetError as exc:
             if not str(exc).startswith("internal:"):
                 raise
@@ -114,6 +142,7 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
                          "(please report this mesh)")
             return unfold(mesh, sheet, UnfoldOptions(strategy=1, start=u.start, angles=u.angles,
                                                      n_angles=u.n_angles))
+        net = _fewest_pieces(mesh, nets, sheet, profile, eps, tol)
         if net.settings.get("interrupted"):
             notes.append("the optimizer was interrupted (Ctrl-C): the best net found so far is used")
         # the search keeps no build order: number the templates so each glues onto an earlier one
@@ -196,7 +225,7 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
     sheet = unfolding_sheet(profile)
     _check_faces_fit(mm, sheet, profile, factor)
     eps = tol.length("overlap", max(profile.paper.width, profile.paper.height))
-    net = _unfold(mm, sheet, profile, notes, progress)
+    net = _unfold(mm, sheet, profile, notes, progress, eps, tol)
     tabbed = _tabbed_templates(mm, net, sheet, profile, eps, tol, notes)
     outlines = _outlines(tabbed.templates, tabbed.tabs_of(), tabbed.roles, tabbed.ft, tabbed.fp, mm)
     notes.extend(_too_small_notes(outlines))

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..errors import UnfoldError
 from ..layout import pack_net
@@ -25,12 +25,12 @@ from ..unfold.check import net_problems
 from ..unfold.grow import LocalTemplate, UnfoldOptions, check_faces_fit, place_on_sheet, unfold
 from ..unfold.metrics import compute_metrics
 from ..unfold.net import Net, Sheet
-from .parallel import run_parallel
+from .parallel import Outcome, run_parallel, single_outcome
 from .pieces import Context, TabRoom
 from .solution import arrays_of
-from .search import OBJECTIVES, run_search
+from .search import OBJECTIVES, POOL, run_search
 
-__all__ = ["optimize", "Progress", "OBJECTIVES", "TabRoom"]
+__all__ = ["optimize", "optimize_candidates", "Progress", "OBJECTIVES", "TabRoom"]
 
 
 @dataclass(frozen=True)
@@ -79,6 +79,31 @@ def optimize(mesh: Mesh, sheet: Sheet, budget_s: float = 60.0, seed: int = 0, ob
     Net with ``templates[i].sheet`` set to the packed page and ``metrics.sheets`` the page count;
     ``settings`` records the seed, objective and iterations run.
     """
+    return _optimize(mesh, sheet, budget_s, seed, objective, progress, stop, iterations, pack, gap, workers,
+                     tabs, patience, keep=1)[0]
+
+
+def optimize_candidates(mesh: Mesh, sheet: Sheet, budget_s: float = 60.0, seed: int = 0,
+                        objective: str = "balanced", progress=None, stop=None,
+                        iterations: int | list[int] | None = None, workers: int | None = None,
+                        tabs: TabRoom | None = None, patience: int | None = None,
+                        keep: int = 2 * POOL) -> tuple[Net, ...]:
+    """The search of :func:`optimize`, returning up to `keep` nets instead of one, one template
+    per sheet (for a caller that lays out the templates itself, as ``fab`` does after judging
+    them by their tabs): each worker's best and the bests it replaced last
+    (:meth:`~.search.Search.pool`), best first by the objective. The first is the net
+    :func:`optimize` returns with ``pack=False``; the others are the ones that pass
+    :func:`~papertemplates.unfold.check.net_problems`."""
+    if keep < 1:
+        raise UnfoldError(f"keep must be at least 1 net, got {keep}")
+    return _optimize(mesh, sheet, budget_s, seed, objective, progress, stop, iterations, False, None, workers,
+                     tabs, patience, keep=keep)
+
+
+def _optimize(mesh: Mesh, sheet: Sheet, budget_s: float, seed: int, objective: str, progress, stop,
+              iterations: int | list[int] | None, pack: bool, gap: float | None, workers: int | None,
+              tabs: TabRoom | None, patience: int | None, keep: int) -> tuple[Net, ...]:
+    """:func:`optimize` returning up to `keep` nets, best first (see :func:`optimize_candidates`)."""
     if objective not in OBJECTIVES:
         raise UnfoldError(f"unknown objective {objective!r}; use one of {', '.join(OBJECTIVES)}")
     t0 = time.perf_counter()
@@ -126,18 +151,17 @@ def optimize(mesh: Mesh, sheet: Sheet, budget_s: float = 60.0, seed: int = 0, ob
     if workers == 1:
         # one worker: one count (a list of one was checked above) or none
         single = counts[0] if counts else None
-        search = run_search(ctx, seed, search_objective, budget_left, single, report, stop, reserve=reserve,
-                            patience=patience)
-        pieces, steps, interrupted = search.best_record()[1], [search.iterations], search.interrupted
+        outcome = single_outcome(run_search(ctx, seed, search_objective, budget_left, single, report, stop,
+                                            reserve=reserve, patience=patience))
     else:
         def report_many(it, phase, templates, boundary):
             if progress is not None:
                 progress(Progress(time.perf_counter() - t0, it, phase, templates, boundary))
 
-        _, pieces, steps, interrupted = run_parallel(ctx, workers, seed, search_objective, budget_left, iterations,
-                                                     stop, report_many, (fixed, fixed_per_template, per_template),
-                                                     patience=patience)
-    net = _net_from_record(mesh, sheet, arrays_of(pieces))
+        outcome = run_parallel(ctx, workers, seed, search_objective, budget_left, iterations, stop, report_many,
+                               (fixed, fixed_per_template, per_template), patience=patience)
+    steps, interrupted = list(outcome.iterations), outcome.interrupted
+    net = _net_from_record(mesh, sheet, arrays_of(outcome.candidates[0][1]))
     chosen = "search"
     if pack:
         packed = pack_net(net, gap=gap)
@@ -168,7 +192,21 @@ def optimize(mesh: Mesh, sheet: Sheet, budget_s: float = 60.0, seed: int = 0, ob
         "chosen": chosen,
         "layout": "packed" if pack else "one-per-sheet",
     }
-    return Net(net.mesh_name, net.n_faces, net.sheet, net.templates, net.metrics, settings, net.recovered_seeds)
+    best = Net(net.mesh_name, net.n_faces, net.sheet, net.templates, net.metrics, settings, net.recovered_seeds)
+    return (best, *_alternatives(mesh, sheet, outcome, keep, settings))
+
+
+def _alternatives(mesh: Mesh, sheet: Sheet, outcome: Outcome, keep: int, settings: dict) -> list[Net]:
+    """The outcome's other candidates (after the best) as one-template-per-sheet nets, those that
+    pass the checks, at most ``keep - 1``."""
+    out: list[Net] = []
+    for i, (_, pieces) in enumerate(outcome.candidates[1:], start=1):
+        if len(out) >= keep - 1:
+            break
+        net = _net_from_record(mesh, sheet, arrays_of(pieces))
+        if not net_problems(mesh, net):
+            out.append(replace(net, settings={**settings, "chosen": f"search candidate {i}"}))
+    return out
 
 
 def _net_from_record(mesh: Mesh, sheet: Sheet, arrays) -> Net:

@@ -16,15 +16,45 @@ import queue
 import signal
 import threading
 import time
+from dataclasses import dataclass
 
 from ..errors import UnfoldError
-from .search import run_search
+from .search import Score, Search, run_search
+from .solution import CopiedPiece
 
 SEED_STRIDE = 7919
 
 
 def worker_seed(seed: int, w: int) -> int:
     return seed + SEED_STRIDE * w
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What the searches found.
+
+    candidates : (Score, :meth:`~.solution.Solution.copy_pieces`) of each net the workers kept
+      (:meth:`~.search.Search.pool`), best first by the objective; ties go to the lower worker,
+      then to that worker's better net, so ``candidates[0]`` is the winning worker's best
+    iterations : steps each worker ran
+    interrupted : whether Ctrl-C (or a worker's interruption) ended the run
+    """
+
+    candidates: tuple[tuple[Score, list[CopiedPiece]], ...]
+    iterations: tuple[int, ...]
+    interrupted: bool
+
+
+def outcome_of(pools: list[list[tuple[Score, list[CopiedPiece]]]], objective: str, iterations: list[int],
+               interrupted: bool) -> Outcome:
+    """The workers' pools (one list per worker, best first) merged best first."""
+    ranked = sorted(((c[0].key(objective), w, i), c) for w, pool in enumerate(pools) for i, c in enumerate(pool))
+    return Outcome(tuple(c for _, c in ranked), tuple(iterations), interrupted)
+
+
+def single_outcome(search: Search) -> Outcome:
+    """The :class:`Outcome` of one search run in this process."""
+    return outcome_of([search.pool()], search.objective, [search.iterations], search.interrupted)
 
 
 #: Linux prctl option: a signal the kernel sends this process when its parent dies
@@ -69,13 +99,12 @@ def _work(ctx, w, seed, objective, budget_s, iterations, stop, out, reserve_para
 
     search = run_search(ctx, worker_seed(seed, w), objective, budget_s, iterations, progress, stop,
                         reserve=reserve, worker=w, patience=patience)
-    score, pieces = search.best_record()
-    out.put(("done", w, score, pieces, search.iterations, search.interrupted))
+    out.put(("done", w, search.pool(), search.iterations, search.interrupted))
 
 
 def run_parallel(ctx, workers: int, seed: int, objective: str, budget_s: float, iterations, stop,
                  progress, reserve_params=(0.0, 0.0, 0.0), patience: int | None = None):
-    """Run `workers` searches; returns (best Score, copied pieces, iterations per worker, interrupted).
+    """Run `workers` searches; returns their :class:`Outcome`.
 
     reserve_params : (fixed, per template, per template squared) seconds each worker leaves
       of the budget for the work after the search
@@ -120,8 +149,8 @@ def run_parallel(ctx, workers: int, seed: int, objective: str, budget_s: float, 
                     best = min(latest.values(), key=lambda v: _key(objective, v[2], v[3], v[4]))
                     progress(sum(v[0] for v in latest.values()), best[1], best[2], best[3])
             else:
-                _, w, score, pieces, it, intr = msg
-                results[w] = (score, pieces, it, intr)
+                _, w, pool, it, intr = msg
+                results[w] = (pool, it, intr)
         for p in procs:
             p.join(timeout=5)
     finally:
@@ -130,10 +159,8 @@ def run_parallel(ctx, workers: int, seed: int, objective: str, budget_s: float, 
         for p in procs:
             if p.is_alive():
                 p.terminate()
-    w_best = min(range(workers), key=lambda w: (results[w][0].key(objective), w))
-    score, pieces, _, _ = results[w_best]
-    its = [results[w][2] for w in range(workers)]
-    return score, pieces, its, bool(interrupted) or any(results[w][3] for w in range(workers))
+    return outcome_of([results[w][0] for w in range(workers)], objective, [results[w][1] for w in range(workers)],
+                      bool(interrupted) or any(results[w][2] for w in range(workers)))
 
 
 def _key(objective, templates, boundary, cost):

@@ -77,6 +77,10 @@ TAB_TEMPLATE_WEIGHT = 10.0
 #: without glue; short seams are also the hardest to glue by hand)
 SHORT_WEIGHT = 1.0
 
+#: nets a search keeps for a later judge (``fab`` places their tabs and keeps the one with the
+#: fewest pieces and tab-less seams after fabrication): its best and the bests it replaced last
+POOL = 4
+
 
 @dataclass(frozen=True)
 class Score:
@@ -101,6 +105,13 @@ def score_of(sol: Solution) -> Score:
     per_template = TEMPLATE_WEIGHT if sol.ctx.tabs is None else TAB_TEMPLATE_WEIGHT
     return Score(sol.templates, sol.boundary,
                  sol.boundary + sol.ctx.mean_len * (per_template * sol.templates + SHORT_WEIGHT * short), short)
+
+
+def tabbed_cost(boundary: float, mean_len: float, pieces: int, tabless: int) -> float:
+    """The balanced cost with tabs of a net as fabricated: `pieces` templates as cut (after any
+    splits) and `tabless` seams left without a tab, each costing as :func:`score_of` counts a
+    template and a short seam."""
+    return boundary + mean_len * (TAB_TEMPLATE_WEIGHT * pieces + SHORT_WEIGHT * tabless)
 
 
 def _greedy(ctx: Context, prio: Priority, start: int, rng: random.Random) -> Solution:
@@ -183,6 +194,8 @@ class Search:
         self.gains: list[tuple[int, str, int, float]] = []
         #: best seen: (Score, piece arrays), see :meth:`keep_best`
         self.record: tuple[Score, list[CopiedPiece]] | None = None
+        #: the records it replaced, latest (best) first, at most POOL - 1
+        self.runners_up: list[tuple[Score, list[CopiedPiece]]] = []
         self.interrupted = False
         self.elapsed = 0.0
         #: what the latest step did, for :attr:`gains`: ('start' | 'sweep' | a move, templates
@@ -195,7 +208,13 @@ class Search:
             return
         sc = score_of(self.best)
         if self.record is None or sc.key(self.objective) < self.record[0].key(self.objective):
+            if self.record is not None and POOL > 1:
+                self.runners_up = [self.record, *self.runners_up[:POOL - 2]]
             self.record = (sc, self.best.copy_pieces())
+
+    def pool(self) -> list[tuple[Score, list[CopiedPiece]]]:
+        """The recorded best net and the ones it replaced, best first (at most :data:`POOL`)."""
+        return [self.best_record(), *self.runners_up]
 
     def best_record(self) -> tuple[Score, list[CopiedPiece]]:
         """The recorded best net, (Score, :meth:`Solution.copy_pieces`); set by the first step."""
