@@ -84,23 +84,41 @@ CANDIDATES = 8
 
 def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profile, eps: float,
                    tol: Tolerance) -> Net:
-    """The net of `nets` with the lowest cost after its tabs are placed and its blocked slits
-    split (:func:`_split_for_tabs`): the optimizer's balanced cost with the pieces as cut and
-    every seam left without a tab (:func:`papertemplates.optimize.search.tabbed_cost`); the
-    first of the lowest on a tie. The search scores its nets without the fabrication's tabs, so
-    a net it ranks lower may need fewer splits."""
+    """The net of `nets` with the lowest cost once its tabs are placed
+    (:func:`papertemplates.optimize.search.tabbed_cost` of :func:`_judge`); the first of the
+    lowest on a tie. The search scores its nets without the fabrication's tabs, so a net it
+    ranks lower may need fewer splits or leave fewer seams without a tab."""
     if len(nets) == 1:
         return nets[0]
-    from ..optimize.search import tabbed_cost
-
     mean_len = float(mm.side_length[mm.neighbor >= 0].mean())
+    judged: list[TabbedTemplates] = []
     costs = []
     for net in nets:
-        tabbed, _ = _split_for_tabs(mm, list(net.templates), sheet, profile, eps, tol)
-        costs.append(tabbed_cost(net.metrics.boundary_length, mean_len, len(tabbed.templates), len(tabbed.tabless)))
+        tabbed, cost = _judge(mm, list(net.templates), judged, sheet, profile, eps, tol, mean_len)
+        judged.append(tabbed)
+        costs.append(cost)
     best = min(range(len(nets)), key=lambda i: (costs[i], i))
     return replace(nets[best], settings={**nets[best].settings, "candidates": len(nets), "candidate": best,
                                          "candidate_costs": [round(c, 3) for c in costs]})
+
+
+def _judge(mm: Mesh, local: list, judged: list[TabbedTemplates], sheet: Sheet, profile: Profile, eps: float,
+           tol: Tolerance, mean_len: float) -> tuple[TabbedTemplates, float]:
+    """Tabs of one candidate and its cost as fabricated, estimated: every blocked slit (a tab-less
+    seam inside a template) becomes one more piece and a seam with a tab, as the split that opens
+    it would make it. The tabs of templates an earlier candidate of `judged` already had are
+    kept (:func:`_retab` on the one sharing the most), so a pool of nets that differ by a few
+    templates costs little more than one placement."""
+    from ..optimize.search import tabbed_cost
+
+    base = max(judged, key=lambda b: len(_same_templates(b.templates, local)), default=None)
+    if base is None or not _same_templates(base.templates, local):
+        tabbed = _tab_net(mm, local, sheet, profile, eps, tol)
+    else:
+        tabbed = _retab(mm, base, local, sheet, profile, eps, tol)
+    blocked = len(_blocked_slits(tabbed.roles, tabbed.ft, list(tabbed.tabless)))
+    cut = float(mm.edge_length[tabbed.roles.seam_edge].sum())
+    return tabbed, tabbed_cost(cut, mean_len, len(local) + blocked, len(tabbed.tabless) - blocked)
 
 
 def _fixed_steps() -> int | None:

@@ -74,8 +74,11 @@ TEMPLATE_WEIGHT = 3.0
 TAB_TEMPLATE_WEIGHT = 10.0
 
 #: with tabs, one seam too short for a tab costs this many mean edge lengths (a seam
-#: without glue; short seams are also the hardest to glue by hand)
-SHORT_WEIGHT = 1.0
+#: without glue; short seams are also the hardest to glue by hand). 3 instead of 1: fab at 200 mm,
+#: 1000 fixed steps, seeds 0-2: tab-less seams bunny 18/29/- -> 13/16/10, dinosaur 254/302/- ->
+#: 242/249/257, pieces within the seeds' spread (bunny 42/32 -> 36/30/37, dinosaur 167/151 ->
+#: 165/164/156); 5 was no better (benchmarks/RESULTS.md, session 10)
+SHORT_WEIGHT = 3.0
 
 #: nets a search keeps for a later judge (``fab`` places their tabs and keeps the one with the
 #: fewest pieces and tab-less seams after fabrication): its best and the bests it replaced last

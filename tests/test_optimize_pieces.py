@@ -1,0 +1,134 @@
+"""Issue 9: the optimizer hands fab several nets and fab keeps the one with the fewest pieces
+and tab-less seams once its tabs are placed (search.POOL, optimize_candidates, build._fewest_pieces)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from papertemplates.config import load_profile
+from papertemplates.errors import UnfoldError
+from papertemplates.fabricate import build
+from papertemplates.fabricate.build import fabricate, unfolding_sheet
+from papertemplates.fabricate.scale import model_scale, scaled_mesh
+from papertemplates.mesh import load_mesh
+from papertemplates.optimize import TabRoom, optimize, optimize_candidates
+from papertemplates.optimize.parallel import outcome_of
+from papertemplates.optimize.pieces import Context
+from papertemplates.optimize.search import POOL, SHORT_WEIGHT, TAB_TEMPLATE_WEIGHT, Score, run_search, tabbed_cost
+from papertemplates.tolerance import TOL
+from papertemplates.unfold.check import net_problems
+
+DATA = Path(__file__).parent / "data"
+ROOM = TabRoom.of(3.0, 1.5, 75.0)
+
+
+def _fab_setup(name: str, height: str = "200mm"):
+    profile = load_profile("a4-print", [f"model.height={height}"])
+    mesh = load_mesh(DATA / name)
+    mm = scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source))
+    return profile, mesh, mm, unfolding_sheet(profile)
+
+
+def _faces(net) -> list[list[int]]:
+    return [t.faces.tolist() for t in net.templates]
+
+
+def test_pool_holds_the_best_and_the_bests_it_replaced_in_order():
+    _, _, mm, sheet = _fab_setup("bunny-mc1908.obj")
+    search = run_search(Context(mm, sheet, tabs=ROOM), seed=3, iterations=30)
+    pool = search.pool()
+    assert 2 <= len(pool) <= POOL
+    assert pool[0] == search.best_record()
+    costs = [score.cost for score, _ in pool]
+    assert costs == sorted(costs) and len(set(costs)) == len(costs)     # distinct nets, best first
+    for _, pieces in pool:                                              # each a whole net: every face once
+        faces = sorted(f for order, _, _, _ in pieces for f in order)
+        assert faces == list(range(mm.n_faces))
+    again = run_search(Context(mm, sheet, tabs=ROOM), seed=3, iterations=30).pool()
+    assert again == pool                                                # reproducible at fixed steps
+
+
+def test_outcome_merges_the_workers_pools_best_first_ties_to_the_lower_worker():
+    def sc(cost):
+        return Score(templates=1, boundary=cost, cost=cost)
+
+    pools = [[(sc(5.0), "w0 best"), (sc(7.0), "w0 older")],
+             [(sc(4.0), "w1 best"), (sc(5.0), "w1 older"), (sc(9.0), "w1 oldest")]]
+    out = outcome_of(pools, "balanced", [10, 12], False)
+    assert [p for _, p in out.candidates] == ["w1 best", "w0 best", "w1 older", "w0 older", "w1 oldest"]
+    assert out.iterations == (10, 12) and not out.interrupted
+
+
+def test_candidates_start_with_the_net_optimize_returns_and_all_pass_the_checks():
+    _, _, mm, sheet = _fab_setup("bunny-mc1908.obj")
+    nets = optimize_candidates(mm, sheet, iterations=30, workers=1, tabs=ROOM, seed=3)
+    one = optimize(mm, sheet, iterations=30, workers=1, tabs=ROOM, seed=3, pack=False)
+    assert 2 <= len(nets) <= POOL
+    assert _faces(nets[0]) == _faces(one)
+    for net in nets:
+        assert not net_problems(mm, net)
+    assert len({tuple(map(tuple, _faces(n))) for n in nets}) == len(nets)   # distinct nets
+    with pytest.raises(UnfoldError, match="keep"):
+        optimize_candidates(mm, sheet, iterations=1, workers=1, keep=0)
+
+
+def test_tabbed_cost_counts_pieces_and_tabless_seams_as_the_search_counts_templates_and_short_seams():
+    base = tabbed_cost(100.0, 2.0, 10, 4)
+    assert tabbed_cost(100.0, 2.0, 11, 4) - base == pytest.approx(2.0 * TAB_TEMPLATE_WEIGHT)
+    assert tabbed_cost(100.0, 2.0, 10, 5) - base == pytest.approx(2.0 * SHORT_WEIGHT)
+
+
+def _judged(name: str, steps: int):
+    """The candidates fab judges at `steps` fixed steps, what each is once fabricated, and the choice."""
+    profile, _, mm0, sheet = _fab_setup(name)
+    mm, _ = build._clean_mesh(mm0, profile, [])
+    t = profile.tabs
+    room = TabRoom.of(t.min_length, t.min_width, max(t.angle, build.STEEP_SIDES[-1]), build.PULL_BACK)
+    nets = optimize_candidates(mm, sheet, seed=profile.unfold.seed, tabs=room, iterations=steps, workers=1,
+                               patience=build.PATIENCE, keep=build.CANDIDATES)
+    eps = TOL.length("overlap", max(profile.paper.width, profile.paper.height))
+    mean_len = float(mm.side_length[mm.neighbor >= 0].mean())
+    costs = []
+    for net in nets:
+        tabbed = build._tabbed_templates(mm, net, sheet, profile, eps, TOL, [])
+        costs.append((len(tabbed.templates), len(tabbed.tabless),
+                      tabbed_cost(float(mm.edge_length[tabbed.roles.seam_edge].sum()), mean_len,
+                                  len(tabbed.templates), len(tabbed.tabless))))
+    chosen = build._fewest_pieces(mm, nets, sheet, profile, eps, TOL)
+    return nets, costs, chosen
+
+
+def test_fab_keeps_the_candidate_that_fabricates_cheapest():
+    """bunny-mc1908 at 200 mm, 60 fixed steps: the search's own best is not the cheapest net
+    once fabrication has split its slits and placed its tabs; fab keeps the cheaper one."""
+    nets, costs, chosen = _judged("bunny-mc1908.obj", 60)
+    i = chosen.settings["candidate"]
+    assert chosen.settings["candidates"] == len(nets) >= 2
+    assert _faces(chosen) == _faces(nets[i])
+    # the judge's cost (tabs and splits, before fab's merges and face moves) picks a net no worse
+    # than the search's best after the whole fabrication, in pieces plus tab-less seams
+    assert costs[i][2] <= costs[0][2]
+    assert i != 0, f"the search's best fabricated cheapest: {costs}"
+
+
+def test_fab_at_fixed_steps_is_reproducible_and_uses_the_judged_net(monkeypatch):
+    monkeypatch.setenv("PAPERTEMPLATES_OPTIMIZE_STEPS", "60")
+    profile = load_profile("a4-print", ["model.height=200mm"])
+    mesh = load_mesh(DATA / "bunny-mc1908.obj")
+    a = fabricate(mesh, profile)
+    b = fabricate(mesh, profile)
+    fa = [t.faces.tolist() for s in a.fabrication.sheets for t in s.templates]
+    fb = [t.faces.tolist() for s in b.fabrication.sheets for t in s.templates]
+    assert fa == fb
+    assert a.net.settings["candidate"] == b.net.settings["candidate"]
+    assert a.net.settings["candidates"] >= 2
+
+
+def test_strategy_1_and_2_are_not_judged(monkeypatch):
+    mesh = load_mesh(DATA / "sphere56.obj")
+    for k in (1, 2):
+        result = fabricate(mesh, load_profile("a4-print", [f"unfold.strategy={k}"]))
+        assert "candidate" not in result.net.settings
+        assert "mode" not in result.net.settings
