@@ -18,6 +18,7 @@ from papertemplates.optimize.parallel import outcome_of
 from papertemplates.optimize.pieces import Context
 from papertemplates.optimize.search import POOL, SHORT_WEIGHT, TAB_TEMPLATE_WEIGHT, Score, run_search, tabbed_cost
 from papertemplates.tolerance import TOL
+from papertemplates.unfold import UnfoldOptions, unfold
 from papertemplates.unfold.check import net_problems
 
 DATA = Path(__file__).parent / "data"
@@ -42,7 +43,8 @@ def test_pool_holds_the_best_and_the_bests_it_replaced_in_order():
     assert 2 <= len(pool) <= POOL
     assert pool[0] == search.best_record()
     costs = [score.cost for score, _ in pool]
-    assert costs == sorted(costs) and len(set(costs)) == len(costs)     # distinct nets, best first
+    assert costs == sorted(costs)
+    assert all(b - a > 1e-9 * a for a, b in zip(costs, costs[1:]))      # distinct nets, best first
     for _, pieces in pool:                                              # each a whole net: every face once
         faces = sorted(f for order, _, _, _ in pieces for f in order)
         assert faces == list(range(mm.n_faces))
@@ -81,7 +83,7 @@ def test_tabbed_cost_counts_pieces_and_tabless_seams_as_the_search_counts_templa
 
 
 def _judged(name: str, steps: int):
-    """The candidates fab judges at `steps` fixed steps, what each is once fabricated, and the choice."""
+    """The candidates fab judges at `steps` fixed steps and the one it keeps."""
     profile, _, mm0, sheet = _fab_setup(name)
     mm, _ = build._clean_mesh(mm0, profile, [])
     t = profile.tabs
@@ -89,28 +91,45 @@ def _judged(name: str, steps: int):
     nets = optimize_candidates(mm, sheet, seed=profile.unfold.seed, tabs=room, iterations=steps, workers=1,
                                patience=build.PATIENCE, keep=build.CANDIDATES)
     eps = TOL.length("overlap", max(profile.paper.width, profile.paper.height))
-    mean_len = float(mm.side_length[mm.neighbor >= 0].mean())
-    costs = []
-    for net in nets:
-        tabbed = build._tabbed_templates(mm, net, sheet, profile, eps, TOL, [])
-        costs.append((len(tabbed.templates), len(tabbed.tabless),
-                      tabbed_cost(float(mm.edge_length[tabbed.roles.seam_edge].sum()), mean_len,
-                                  len(tabbed.templates), len(tabbed.tabless))))
-    chosen = build._fewest_pieces(mm, nets, sheet, profile, eps, TOL)
-    return nets, costs, chosen
+    return nets, build._fewest_pieces(mm, nets, sheet, profile, eps, TOL)
 
 
-def test_fab_keeps_the_candidate_that_fabricates_cheapest():
-    """bunny-mc1908 at 200 mm, 60 fixed steps: the search's own best is not the cheapest net
-    once fabrication has split its slits and placed its tabs; fab keeps the cheaper one."""
-    nets, costs, chosen = _judged("bunny-mc1908.obj", 60)
+def test_fab_keeps_the_cheapest_judged_candidate_and_skips_only_hopeless_ones():
+    """bunny-mc1908 at 200 mm, 60 fixed steps: every judged candidate costs at least its search
+    cost (the bound that lets the judge skip the others), the kept one is the cheapest judged."""
+    nets, chosen = _judged("bunny-mc1908.obj", 60)
+    judged = chosen.settings["candidate_costs"]
+    assert chosen.settings["candidates"] == len(nets) >= 2 and len(judged) == len(nets)
     i = chosen.settings["candidate"]
-    assert chosen.settings["candidates"] == len(nets) >= 2
     assert _faces(chosen) == _faces(nets[i])
-    # the judge's cost (tabs and splits, before fab's merges and face moves) picks a net no worse
-    # than the search's best after the whole fabrication, in pieces plus tab-less seams
-    assert costs[i][2] <= costs[0][2]
-    assert i != 0, f"the search's best fabricated cheapest: {costs}"
+    lowest = min(c for c in judged if c is not None)
+    assert judged[i] == lowest and judged[0] is not None
+    for net, cost in zip(nets, judged):
+        if cost is None:
+            assert net.settings["cost"] >= lowest
+        else:
+            assert cost >= net.settings["cost"] - 1e-6
+
+
+def test_judge_counts_a_blocked_slit_as_the_piece_its_split_makes():
+    """The almost flat cone wrapped whole by the paper's strategy 1: one template whose last
+    radial edge is a slit with no room for a tab. The judge counts it as the two pieces the
+    fabrication cuts it into."""
+    from test_tab_aware import _cone
+
+    profile = load_profile("a4-print", ["model.size=40mm", "labels.vertex=false", "unfold.strategy=1"])
+    mesh = _cone()
+    mm = scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source))
+    sheet = unfolding_sheet(profile)
+    net = unfold(mm, sheet, UnfoldOptions(strategy=1))
+    assert len(net.templates) == 1
+    eps = TOL.length("overlap", max(profile.paper.width, profile.paper.height))
+    mean_len = float(mm.side_length[mm.neighbor >= 0].mean())
+    tabbed, cost = build._judge(mm, list(net.templates), [], sheet, profile, eps, TOL, mean_len)
+    cut = float(mm.edge_length[tabbed.roles.seam_edge].sum())
+    assert len(tabbed.tabless) == 1                                   # the slit, before any split
+    assert cost == pytest.approx(tabbed_cost(cut, mean_len, 2, 0))
+    assert len(fabricate(mesh, profile).stats.placements) == 2        # what fabrication makes of it
 
 
 def test_fab_at_fixed_steps_is_reproducible_and_uses_the_judged_net(monkeypatch):

@@ -87,19 +87,26 @@ def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profi
     """The net of `nets` with the lowest cost once its tabs are placed
     (:func:`papertemplates.optimize.search.tabbed_cost` of :func:`_judge`); the first of the
     lowest on a tie. The search scores its nets without the fabrication's tabs, so a net it
-    ranks lower may need fewer splits or leave fewer seams without a tab."""
+    ranks lower may need fewer splits or leave fewer seams without a tab. A candidate whose search
+    cost (``settings["cost"]``) is already above the lowest judged cost is not judged."""
     if len(nets) == 1:
         return nets[0]
     mean_len = float(mm.side_length[mm.neighbor >= 0].mean())
     judged: list[TabbedTemplates] = []
-    costs = []
+    costs: list[float | None] = []
     for net in nets:
+        lowest = min((c for c in costs if c is not None), default=math.inf)
+        if net.settings.get("cost", -math.inf) >= lowest:
+            # its search cost is about a lower bound of its cost with tabs (templates, seams too
+            # short for a tab): it cannot win, so its tabs are not placed
+            costs.append(None)
+            continue
         tabbed, cost = _judge(mm, list(net.templates), judged, sheet, profile, eps, tol, mean_len)
         judged.append(tabbed)
         costs.append(cost)
-    best = min(range(len(nets)), key=lambda i: (costs[i], i))
+    best = min((i for i, c in enumerate(costs) if c is not None), key=lambda i: (costs[i], i))
     return replace(nets[best], settings={**nets[best].settings, "candidates": len(nets), "candidate": best,
-                                         "candidate_costs": [round(c, 3) for c in costs]})
+                                         "candidate_costs": [None if c is None else round(c, 3) for c in costs]})
 
 
 def _judge(mm: Mesh, local: list, judged: list[TabbedTemplates], sheet: Sheet, profile: Profile, eps: float,

@@ -192,6 +192,8 @@ def _optimize(mesh: Mesh, sheet: Sheet, budget_s: float, seed: int, objective: s
         "chosen": chosen,
         "layout": "packed" if pack else "one-per-sheet",
     }
+    if chosen == "search":
+        settings["cost"] = outcome.candidates[0][0].cost          # the objective's cost of the search's best
     best = Net(net.mesh_name, net.n_faces, net.sheet, net.templates, net.metrics, settings, net.recovered_seeds)
     return (best, *_alternatives(mesh, sheet, outcome, keep, settings))
 
@@ -200,12 +202,12 @@ def _alternatives(mesh: Mesh, sheet: Sheet, outcome: Outcome, keep: int, setting
     """The outcome's other candidates (after the best) as one-template-per-sheet nets, those that
     pass the checks, at most ``keep - 1``."""
     out: list[Net] = []
-    for i, (_, pieces) in enumerate(outcome.candidates[1:], start=1):
+    for i, (score, pieces) in enumerate(outcome.candidates[1:], start=1):
         if len(out) >= keep - 1:
             break
         net = _net_from_record(mesh, sheet, arrays_of(pieces))
         if not net_problems(mesh, net):
-            out.append(replace(net, settings={**settings, "chosen": f"search candidate {i}"}))
+            out.append(replace(net, settings={**settings, "chosen": f"search candidate {i}", "cost": score.cost}))
     return out
 
 

@@ -211,8 +211,10 @@ class Search:
             return
         sc = score_of(self.best)
         if self.record is None or sc.key(self.objective) < self.record[0].key(self.objective):
-            if self.record is not None and POOL > 1:
-                self.runners_up = [self.record, *self.runners_up[:POOL - 2]]
+            old = self.record
+            # a record beaten by rounding noise only is the same net in all but the float sums
+            if old is not None and POOL > 1 and old[0].cost - sc.cost > 1e-9 * abs(sc.cost):
+                self.runners_up = [old, *self.runners_up[:POOL - 2]]
             self.record = (sc, self.best.copy_pieces())
 
     def pool(self) -> list[tuple[Score, list[CopiedPiece]]]:
