@@ -1,11 +1,13 @@
 """Pieces in the hand (issue 9): `papertemplates fab` with default settings, as a user runs it.
 
-    python benchmarks/bench_pieces.py [--height 200mm] [--profile a4-print] [--set KEY=VALUE ...] [MESH ...]
+    python benchmarks/bench_pieces.py [--height 200mm] [--profile a4-print] [--set KEY=VALUE ...] [--steps N] [MESH ...]
 
 Runs the whole command in a subprocess (wall time includes start-up, the optimizer's budget,
 rendering and writing), then reads its JSON: pieces (templates after fabrication), pages,
 seams, tab-less seams, tabs overlapping a face or another tab on their sheet (separating-axis
 test, 1e-3 mm tolerance), and tabs under their minimum sizes. Prints numbers, asserts nothing.
+``--steps N`` runs the optimizer for exactly N steps on one worker (PAPERTEMPLATES_OPTIMIZE_STEPS):
+the same nets under any load.
 """
 
 from __future__ import annotations
@@ -79,10 +81,16 @@ def main() -> None:
     ap.add_argument("--profile", default="a4-print")
     ap.add_argument("--height", default="200mm")
     ap.add_argument("--set", dest="sets", action="append", default=[])
+    ap.add_argument("--steps", type=int, default=None, help="fixed optimizer steps on one worker")
     args = ap.parse_args()
+    env = dict(os.environ)
+    env.pop("PAPERTEMPLATES_OPTIMIZE_STEPS", None)
+    if args.steps is not None:
+        env["PAPERTEMPLATES_OPTIMIZE_STEPS"] = str(args.steps)
     sets = [f"model.height={args.height}", *args.sets]
     profile = load_profile(args.profile, sets)
-    print(f"profile {args.profile}, {' '.join(sets)}; load average {os.getloadavg()[0]:.1f}")
+    steps = f", {args.steps} fixed steps" if args.steps is not None else ""
+    print(f"profile {args.profile}, {' '.join(sets)}{steps}; load average {os.getloadavg()[0]:.1f}")
     print(f"{'mesh':18} {'pieces':>6} {'pages':>5} {'seams':>6} {'tab-less':>12} {'overlaps':>8} "
           f"{'undersized':>10} {'unfolded':>8} {'split':>5} {'wall s':>7}")
     for name in args.meshes or MESHES:
@@ -92,7 +100,7 @@ def main() -> None:
             for s in sets:
                 cmd += ["--set", s]
             t0 = time.perf_counter()
-            proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False)
+            proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False, env=env)
             wall = time.perf_counter() - t0
             if proc.returncode:
                 print(f"{path.name}: fab failed: {proc.stderr.strip().splitlines()[-1:]}")

@@ -80,6 +80,10 @@ STEPS_ENV = "PAPERTEMPLATES_OPTIMIZE_STEPS"
 #: nets the optimizer hands over (each worker's best and the bests it replaced last): the one
 #: with the fewest pieces and tab-less seams once its tabs are placed and its slits split is used
 CANDIDATES = 8
+#: seconds of the optimizer's budget left for judging its candidates, per face: about two full tab
+#: placements and a few partial ones (dino-mc5492, 5492 faces, at 200 mm: 1.8 s of CPU for one
+#: worker's four candidates on a loaded machine)
+JUDGE_S_PER_FACE = 3e-4
 
 
 def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profile, eps: float,
@@ -154,7 +158,11 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
         steps = _fixed_steps()
         try:
             # fixed steps run on one worker (a fixed net); else the optimizer's own choice of workers
-            nets = optimize_candidates(mesh, sheet, budget_s=u.time_budget, seed=u.seed, tabs=room,
+            # the judge of the candidates runs within the budget too
+            budget = u.time_budget
+            if t.enabled:
+                budget = max(0.5 * budget, budget - JUDGE_S_PER_FACE * mesh.n_faces)
+            nets = optimize_candidates(mesh, sheet, budget_s=budget, seed=u.seed, tabs=room,
                                        progress=progress, patience=PATIENCE, iterations=steps,
                                        workers=1 if steps is not None else None,
                                        keep=CANDIDATES if t.enabled else 1)
