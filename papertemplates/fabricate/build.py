@@ -77,13 +77,13 @@ PATIENCE = 800
 STEPS_ENV = "PAPERTEMPLATES_OPTIMIZE_STEPS"
 
 
-#: nets the optimizer hands over (each worker's best and the bests it replaced last): the one
-#: with the fewest pieces and tab-less seams once its tabs are placed and its slits split is used
-CANDIDATES = 8
-#: seconds of the optimizer's budget left for judging its candidates, per face: about two full tab
-#: placements and a few partial ones (dino-mc5492, 5492 faces, at 200 mm: 1.8 s of CPU for one
-#: worker's four candidates on a loaded machine)
-JUDGE_S_PER_FACE = 3e-4
+#: nets the optimizer hands over (each worker's pool, :data:`papertemplates.optimize.search.POOL`):
+#: the one with the fewest pieces and tab-less seams once its tabs are placed is used
+CANDIDATES = 6
+#: seconds of the optimizer's budget left for judging its candidates, per face: two full tab
+#: placements and four partial ones (at 200 mm, four candidates of one worker: bunny-mc1908 1.1 s
+#: of CPU, dino-mc5492 1.8 s)
+JUDGE_S_PER_FACE = 8e-4
 
 
 def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profile, eps: float,

@@ -81,8 +81,11 @@ TAB_TEMPLATE_WEIGHT = 10.0
 SHORT_WEIGHT = 3.0
 
 #: nets a search keeps for a later judge (``fab`` places their tabs and keeps the one with the
-#: fewest pieces and tab-less seams after fabrication): its best and the bests it replaced last
-POOL = 4
+#: fewest pieces and tab-less seams after fabrication): its best and the two bests it replaced
+#: last. Of one worker's last four bests, fab kept another than the best in 2 of 6 runs (bunny and
+#: dinosaur at 200 mm, 1000 steps, seeds 0-2), the third both times; eight candidates took 5.6 s
+#: wall to judge (bunny, two workers, load 5)
+POOL = 3
 
 
 @dataclass(frozen=True)
