@@ -16,7 +16,8 @@ from papertemplates.mesh import load_mesh
 from papertemplates.optimize import TabRoom, optimize, optimize_candidates
 from papertemplates.optimize.parallel import outcome_of
 from papertemplates.optimize.pieces import Context
-from papertemplates.optimize.search import POOL, SHORT_WEIGHT, TAB_TEMPLATE_WEIGHT, Score, run_search, tabbed_cost
+from papertemplates.optimize.search import (POOL, SHORT_WEIGHT, TABLESS_WEIGHT, TAB_TEMPLATE_WEIGHT, Score,
+                                            run_search, tabbed_cost)
 from papertemplates.tolerance import TOL
 from papertemplates.unfold import UnfoldOptions, unfold
 from papertemplates.unfold.check import net_problems
@@ -76,10 +77,11 @@ def test_candidates_start_with_the_net_optimize_returns_and_all_pass_the_checks(
         optimize_candidates(mm, sheet, iterations=1, workers=1, keep=0)
 
 
-def test_tabbed_cost_counts_pieces_and_tabless_seams_as_the_search_counts_templates_and_short_seams():
+def test_tabbed_cost_counts_pieces_as_the_search_counts_templates_and_every_tabless_seam():
     base = tabbed_cost(100.0, 2.0, 10, 4)
     assert tabbed_cost(100.0, 2.0, 11, 4) - base == pytest.approx(2.0 * TAB_TEMPLATE_WEIGHT)
-    assert tabbed_cost(100.0, 2.0, 10, 5) - base == pytest.approx(2.0 * SHORT_WEIGHT)
+    assert tabbed_cost(100.0, 2.0, 10, 5) - base == pytest.approx(2.0 * TABLESS_WEIGHT)
+    assert TABLESS_WEIGHT >= SHORT_WEIGHT          # the search cost bounds the judged cost from below
 
 
 def _judged(name: str, steps: int):

@@ -74,11 +74,18 @@ TEMPLATE_WEIGHT = 3.0
 TAB_TEMPLATE_WEIGHT = 10.0
 
 #: with tabs, one seam too short for a tab costs this many mean edge lengths (a seam
-#: without glue; short seams are also the hardest to glue by hand). 3 instead of 1: fab at 200 mm,
-#: 1000 fixed steps, seeds 0-2: tab-less seams bunny 18/29/- -> 13/16/10, dinosaur 254/302/- ->
-#: 242/249/257, pieces within the seeds' spread (bunny 42/32 -> 36/30/37, dinosaur 167/151 ->
-#: 165/164/156); 5 was no better (benchmarks/RESULTS.md, session 10)
-SHORT_WEIGHT = 3.0
+#: without glue; short seams are also the hardest to glue by hand). 3 was tried (session 10,
+#: benchmarks/RESULTS.md): at 1000 fixed steps it left 40 % fewer tab-less seams on the bunny and
+#: 10 % fewer on the dinosaur for about as many pieces, but per CPU second it held the bunny's
+#: search at more templates (20 s of CPU, seeds 1-3: 25/32/39 against 27/24/35), and pieces are
+#: the first target
+SHORT_WEIGHT = 1.0
+
+#: what a seam left without a tab (short or not) costs in :func:`tabbed_cost`, the judge of the
+#: finished candidates: there the search's pace does not matter, so tab-less seams weigh as 3
+#: did in the search above. At least SHORT_WEIGHT, so a net's search cost stays a lower bound
+#: of its judged cost
+TABLESS_WEIGHT = 3.0
 
 #: nets a search keeps for a later judge (``fab`` places their tabs and keeps the one with the
 #: fewest pieces and tab-less seams after fabrication): its best and the two bests it replaced
@@ -115,9 +122,9 @@ def score_of(sol: Solution) -> Score:
 
 def tabbed_cost(boundary: float, mean_len: float, pieces: int, tabless: int) -> float:
     """The balanced cost with tabs of a net as fabricated: `pieces` templates as cut (after any
-    splits) and `tabless` seams left without a tab, each costing as :func:`score_of` counts a
-    template and a short seam."""
-    return boundary + mean_len * (TAB_TEMPLATE_WEIGHT * pieces + SHORT_WEIGHT * tabless)
+    splits) costing as :func:`score_of` counts a template, and `tabless` seams left without a
+    tab, :data:`TABLESS_WEIGHT` mean edge lengths each."""
+    return boundary + mean_len * (TAB_TEMPLATE_WEIGHT * pieces + TABLESS_WEIGHT * tabless)
 
 
 def _greedy(ctx: Context, prio: Priority, start: int, rng: random.Random) -> Solution:
