@@ -162,10 +162,10 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
             budget = u.time_budget
             if t.enabled:
                 budget = max(0.5 * budget, budget - JUDGE_S_PER_FACE * mesh.n_faces)
-            nets = optimize_candidates(mesh, sheet, budget_s=budget, seed=u.seed, tabs=room,
-                                       progress=progress, patience=PATIENCE, iterations=steps,
-                                       workers=1 if steps is not None else None,
-                                       keep=CANDIDATES if t.enabled else 1)
+            candidates = optimize_candidates(mesh, sheet, budget_s=budget, seed=u.seed, tabs=room,
+                                             progress=progress, patience=PATIENCE, iterations=steps,
+                                             workers=1 if steps is not None else None,
+                                             keep=CANDIDATES if t.enabled else 1)
         except SheetError as exc:
             if not str(exc).startswith("internal:"):
                 raise
@@ -175,7 +175,7 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
                          "(please report this mesh)")
             return unfold(mesh, sheet, UnfoldOptions(strategy=1, start=u.start, angles=u.angles,
                                                      n_angles=u.n_angles))
-        net = _fewest_pieces(mesh, nets, sheet, profile, eps, tol)
+        net = _fewest_pieces(mesh, candidates, sheet, profile, eps, tol)
         if net.settings.get("interrupted"):
             notes.append("the optimizer was interrupted (Ctrl-C): the best net found so far is used")
         # the search keeps no build order: number the templates so each glues onto an earlier one
