@@ -147,7 +147,7 @@ def test_fab_at_fixed_steps_is_reproducible_and_uses_the_judged_net(monkeypatch)
     assert a.net.settings["candidates"] >= 2
 
 
-def test_strategy_1_and_2_are_not_judged(monkeypatch):
+def test_strategy_1_and_2_are_not_judged():
     mesh = load_mesh(DATA / "sphere56.obj")
     for k in (1, 2):
         result = fabricate(mesh, load_profile("a4-print", [f"unfold.strategy={k}"]))
