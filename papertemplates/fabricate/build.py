@@ -77,6 +77,61 @@ PATIENCE = 800
 STEPS_ENV = "PAPERTEMPLATES_OPTIMIZE_STEPS"
 
 
+#: nets the optimizer hands over (each worker's pool, :data:`papertemplates.optimize.search.POOL`):
+#: the one with the fewest pieces and tab-less seams once its tabs are placed is used
+CANDIDATES = 6
+#: seconds of the optimizer's budget left for judging its candidates, per face: two full tab
+#: placements and four partial ones (at 200 mm, four candidates of one worker: bunny-mc1908 1.1 s
+#: of CPU, dino-mc5492 1.8 s)
+JUDGE_S_PER_FACE = 8e-4
+
+
+def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profile, eps: float,
+                   tol: Tolerance) -> Net:
+    """The net of `nets` with the lowest cost once its tabs are placed
+    (:func:`papertemplates.optimize.search.tabbed_cost` of :func:`_judge`); the first of the
+    lowest on a tie. The search scores its nets without the fabrication's tabs, so a net it
+    ranks lower may need fewer splits or leave fewer seams without a tab. A candidate whose search
+    cost (``settings["cost"]``) is already above the lowest judged cost is not judged."""
+    if len(nets) == 1:
+        return nets[0]
+    mean_len = float(mm.side_length[mm.neighbor >= 0].mean())
+    judged: list[TabbedTemplates] = []
+    costs: list[float | None] = []
+    for net in nets:
+        lowest = min((c for c in costs if c is not None), default=math.inf)
+        if net.settings.get("cost", -math.inf) >= lowest:
+            # its search cost is about a lower bound of its cost with tabs (templates, seams too
+            # short for a tab): it cannot win, so its tabs are not placed
+            costs.append(None)
+            continue
+        tabbed, cost = _judge(mm, list(net.templates), judged, sheet, profile, eps, tol, mean_len)
+        judged.append(tabbed)
+        costs.append(cost)
+    best = min((i for i, c in enumerate(costs) if c is not None), key=lambda i: (costs[i], i))
+    return replace(nets[best], settings={**nets[best].settings, "candidates": len(nets), "candidate": best,
+                                         "candidate_costs": [None if c is None else round(c, 3) for c in costs]})
+
+
+def _judge(mm: Mesh, local: list, judged: list[TabbedTemplates], sheet: Sheet, profile: Profile, eps: float,
+           tol: Tolerance, mean_len: float) -> tuple[TabbedTemplates, float]:
+    """Tabs of one candidate and its cost as fabricated, estimated: every blocked slit (a tab-less
+    seam inside a template) becomes one more piece and a seam with a tab, as the split that opens
+    it would make it. The tabs of templates an earlier candidate of `judged` already had are
+    kept (:func:`_retab` on the one sharing the most), so a pool of nets that differ by a few
+    templates costs little more than one placement."""
+    from ..optimize.search import tabbed_cost
+
+    base = max(judged, key=lambda b: len(_same_templates(b.templates, local)), default=None)
+    if base is None or not _same_templates(base.templates, local):
+        tabbed = _tab_net(mm, local, sheet, profile, eps, tol)
+    else:
+        tabbed = _retab(mm, base, local, sheet, profile, eps, tol)
+    blocked = len(_blocked_slits(tabbed.roles, tabbed.ft, list(tabbed.tabless)))
+    cut = float(mm.edge_length[tabbed.roles.seam_edge].sum())
+    return tabbed, tabbed_cost(cut, mean_len, len(local) + blocked, len(tabbed.tabless) - blocked)
+
+
 def _fixed_steps() -> int | None:
     v = os.environ.get(STEPS_ENV)
     if v is None or v == "":
@@ -90,10 +145,11 @@ def _fixed_steps() -> int | None:
     return n
 
 
-def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progress=None) -> Net:
+def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progress=None,
+            eps: float = 0.0, tol: Tolerance = TOL) -> Net:
     u = profile.unfold
     if u.strategy == "optimize" and u.time_budget > 0:
-        from ..optimize import TabRoom, optimize
+        from ..optimize import TabRoom, optimize_candidates
 
         t = profile.tabs
         # the smallest tab: min_width at the steepest sides tabs.py falls back to
@@ -102,9 +158,14 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
         steps = _fixed_steps()
         try:
             # fixed steps run on one worker (a fixed net); else the optimizer's own choice of workers
-            net = optimize(mesh, sheet, budget_s=u.time_budget, seed=u.seed, pack=False, tabs=room,
-                           progress=progress, patience=PATIENCE, iterations=steps,
-                           workers=1 if steps is not None else None)
+            # the judge of the candidates runs within the budget too
+            budget = u.time_budget
+            if t.enabled:
+                budget = max(0.5 * budget, budget - JUDGE_S_PER_FACE * mesh.n_faces)
+            candidates = optimize_candidates(mesh, sheet, budget_s=budget, seed=u.seed, tabs=room,
+                                             progress=progress, patience=PATIENCE, iterations=steps,
+                                             workers=1 if steps is not None else None,
+                                             keep=CANDIDATES if t.enabled else 1)
         except SheetError as exc:
             if not str(exc).startswith("internal:"):
                 raise
@@ -114,6 +175,7 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
                          "(please report this mesh)")
             return unfold(mesh, sheet, UnfoldOptions(strategy=1, start=u.start, angles=u.angles,
                                                      n_angles=u.n_angles))
+        net = _fewest_pieces(mesh, candidates, sheet, profile, eps, tol)
         if net.settings.get("interrupted"):
             notes.append("the optimizer was interrupted (Ctrl-C): the best net found so far is used")
         # the search keeps no build order: number the templates so each glues onto an earlier one
@@ -196,7 +258,7 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
     sheet = unfolding_sheet(profile)
     _check_faces_fit(mm, sheet, profile, factor)
     eps = tol.length("overlap", max(profile.paper.width, profile.paper.height))
-    net = _unfold(mm, sheet, profile, notes, progress)
+    net = _unfold(mm, sheet, profile, notes, progress, eps, tol)
     tabbed = _tabbed_templates(mm, net, sheet, profile, eps, tol, notes)
     outlines = _outlines(tabbed.templates, tabbed.tabs_of(), tabbed.roles, tabbed.ft, tabbed.fp, mm)
     notes.extend(_too_small_notes(outlines))

@@ -74,8 +74,25 @@ TEMPLATE_WEIGHT = 3.0
 TAB_TEMPLATE_WEIGHT = 10.0
 
 #: with tabs, one seam too short for a tab costs this many mean edge lengths (a seam
-#: without glue; short seams are also the hardest to glue by hand)
+#: without glue; short seams are also the hardest to glue by hand). 3 was tried (session 10,
+#: benchmarks/RESULTS.md): at 1000 fixed steps it left 40 % fewer tab-less seams on the bunny and
+#: 10 % fewer on the dinosaur for about as many pieces, but per CPU second it held the bunny's
+#: search at more templates (20 s of CPU, seeds 1-3: 25/32/39 against 27/24/35), and pieces are
+#: the first target
 SHORT_WEIGHT = 1.0
+
+#: what a seam left without a tab (short or not) costs in :func:`tabbed_cost`, the judge of the
+#: finished candidates: there the search's pace does not matter, so tab-less seams weigh as 3
+#: did in the search above. At least SHORT_WEIGHT, so a net's search cost stays a lower bound
+#: of its judged cost
+TABLESS_WEIGHT = 3.0
+
+#: nets a search keeps for a later judge (``fab`` places their tabs and keeps the one with the
+#: fewest pieces and tab-less seams after fabrication): its best and the two bests it replaced
+#: last. Of one worker's last four bests, fab kept another than the best in 2 of 6 runs (bunny and
+#: dinosaur at 200 mm, 1000 steps, seeds 0-2), the third both times; eight candidates took 5.6 s
+#: wall to judge (bunny, two workers, load 5)
+POOL = 3
 
 
 @dataclass(frozen=True)
@@ -101,6 +118,13 @@ def score_of(sol: Solution) -> Score:
     per_template = TEMPLATE_WEIGHT if sol.ctx.tabs is None else TAB_TEMPLATE_WEIGHT
     return Score(sol.templates, sol.boundary,
                  sol.boundary + sol.ctx.mean_len * (per_template * sol.templates + SHORT_WEIGHT * short), short)
+
+
+def tabbed_cost(boundary: float, mean_len: float, pieces: int, tabless: int) -> float:
+    """The balanced cost with tabs of a net as fabricated: `pieces` templates as cut (after any
+    splits) costing as :func:`score_of` counts a template, and `tabless` seams left without a
+    tab, :data:`TABLESS_WEIGHT` mean edge lengths each."""
+    return boundary + mean_len * (TAB_TEMPLATE_WEIGHT * pieces + TABLESS_WEIGHT * tabless)
 
 
 def _greedy(ctx: Context, prio: Priority, start: int, rng: random.Random) -> Solution:
@@ -183,6 +207,8 @@ class Search:
         self.gains: list[tuple[int, str, int, float]] = []
         #: best seen: (Score, piece arrays), see :meth:`keep_best`
         self.record: tuple[Score, list[CopiedPiece]] | None = None
+        #: the records it replaced, latest (best) first, at most POOL - 1
+        self.runners_up: list[tuple[Score, list[CopiedPiece]]] = []
         self.interrupted = False
         self.elapsed = 0.0
         #: what the latest step did, for :attr:`gains`: ('start' | 'sweep' | a move, templates
@@ -195,7 +221,15 @@ class Search:
             return
         sc = score_of(self.best)
         if self.record is None or sc.key(self.objective) < self.record[0].key(self.objective):
+            old = self.record
+            # a record beaten by rounding noise only is the same net in all but the float sums
+            if old is not None and POOL > 1 and old[0].cost - sc.cost > 1e-9 * abs(sc.cost):
+                self.runners_up = [old, *self.runners_up[:POOL - 2]]
             self.record = (sc, self.best.copy_pieces())
+
+    def pool(self) -> list[tuple[Score, list[CopiedPiece]]]:
+        """The recorded best net and the ones it replaced, best first (at most :data:`POOL`)."""
+        return [self.best_record(), *self.runners_up]
 
     def best_record(self) -> tuple[Score, list[CopiedPiece]]:
         """The recorded best net, (Score, :meth:`Solution.copy_pieces`); set by the first step."""
