@@ -77,6 +77,11 @@ TAB_TEMPLATE_WEIGHT = 10.0
 #: without glue; short seams are also the hardest to glue by hand)
 SHORT_WEIGHT = 1.0
 
+#: with tabs, one sheet of hull waste (:func:`~.solution.hull_waste`: what templates' convex
+#: hulls hold beyond their paper) costs this many mean edge lengths: sprawling templates
+#: print on more pages (issue 9)
+COMPACT_WEIGHT = 20.0
+
 
 @dataclass(frozen=True)
 class Score:
@@ -87,6 +92,8 @@ class Score:
     cost: float
     #: seams too short to carry a tab (0 without tabs)
     short: int = 0
+    #: sheets of hull waste, in the cost with tabs only (0 without tabs)
+    waste: float = 0.0
 
     def key(self, objective: str):
         if objective == "boundary":
@@ -98,9 +105,13 @@ class Score:
 
 def score_of(sol: Solution) -> Score:
     short = sol.short_seams
-    per_template = TEMPLATE_WEIGHT if sol.ctx.tabs is None else TAB_TEMPLATE_WEIGHT
+    if sol.ctx.tabs is None:
+        per_template, waste = TEMPLATE_WEIGHT, 0.0
+    else:
+        per_template, waste = TAB_TEMPLATE_WEIGHT, sol.hull_waste
     return Score(sol.templates, sol.boundary,
-                 sol.boundary + sol.ctx.mean_len * (per_template * sol.templates + SHORT_WEIGHT * short), short)
+                 sol.boundary + sol.ctx.mean_len * (per_template * sol.templates + SHORT_WEIGHT * short
+                                                    + COMPACT_WEIGHT * waste), short, waste)
 
 
 def _greedy(ctx: Context, prio: Priority, start: int, rng: random.Random) -> Solution:

@@ -12,11 +12,30 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import UnfoldError
+from ..geometry import convex_hull
 from .pieces import Context, Piece
 
 #: one piece as :meth:`Solution.copy_pieces` keeps it: (faces, six floats per face y up,
 #: parent slot per face, rotation in radians)
 CopiedPiece = tuple[list[int], list[tuple], list[int], float]
+
+
+def hull_waste(piece: Piece) -> float:
+    """Sheets of room a template claims beyond its paper: its convex hull's area less its faces'.
+
+    A sprawling tree of a template leaves its concavities to smaller shapes at best (the
+    packer nests by true shape, with a gap and a raster's margin between shapes), so what
+    its hull holds beyond its paper is what packs badly (issue 9: bunny-mc1908 at 200 mm,
+    36 templates of 2.36 sheets of paper in hulls of 4.69 sheets on 7 pages).
+    """
+    ctx = piece.ctx
+    hull = convex_hull(np.asarray(piece.tracker.points, dtype=np.float64))
+    if len(hull) < 3:
+        return 0.0
+    x, y = hull[:, 0], hull[:, 1]
+    hull_area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    paper = sum(ctx.area[f] for f in piece.order)
+    return max(0.0, hull_area - paper) / (ctx.w * ctx.h)
 
 
 @dataclass
@@ -55,6 +74,9 @@ class Solution:
         self.short_fold_total = 0
         self._journal: _Journal | None = None
         self._outer: list[_Journal] = []
+        #: :func:`hull_waste` per piece id, and the ids changed since (recomputed when read)
+        self._waste: dict[int, float] = {}
+        self._stale: set[int] = set()
         for p in pieces:
             self._attach(p)
 
@@ -71,6 +93,14 @@ class Solution:
     @property
     def boundary(self) -> float:
         return self.joinable_length - self.fold_total
+
+    @property
+    def hull_waste(self) -> float:
+        """Sum of :func:`hull_waste` over the pieces (sheets); only changed pieces are measured again."""
+        for pid in self._stale:
+            self._waste[pid] = hull_waste(self.pieces[pid])
+        self._stale.clear()
+        return sum(self._waste[pid] for pid in sorted(self._waste))
 
     def neighbours(self, pid: int) -> set[int]:
         """Ids of pieces sharing an edge with piece `pid`."""
@@ -93,6 +123,7 @@ class Solution:
             self.owner[f] = pid
         self.fold_total += piece.fold_length
         self.short_fold_total += piece.short_folds
+        self._stale.add(pid)
         if self._journal is not None:
             self._journal.added.append(pid)
         return pid
@@ -107,6 +138,8 @@ class Solution:
         piece = self.pieces.pop(pid)
         self.fold_total -= piece.fold_length
         self.short_fold_total -= piece.short_folds
+        self._waste.pop(pid, None)
+        self._stale.discard(pid)
         if self._journal is not None:
             self._journal.removed[pid] = piece
         return piece
@@ -123,6 +156,7 @@ class Solution:
         before, short_before = piece.fold_length, piece.short_folds
         coords, px, py, slot = joined
         piece.add(g, coords, px, py, slot)
+        self._stale.add(pid)
         self.fold_total += piece.fold_length - before
         self.short_fold_total += piece.short_folds - short_before
         if j is not None:
@@ -155,10 +189,14 @@ class Solution:
         j = self._close("rollback")
         for pid in j.added:
             self.pieces.pop(pid, None)
+            self._waste.pop(pid, None)
+            self._stale.discard(pid)
         for pid, piece in j.removed.items():
             self.pieces[pid] = piece
+            self._stale.add(pid)
         for pid, snap in j.snap.items():
             self.pieces[pid].restore(snap)
+            self._stale.add(pid)
         for g, old in reversed(j.owner):
             self.owner[g] = old
         for pid, piece in j.removed.items():
