@@ -2,6 +2,7 @@
 
     python benchmarks/bench_pack.py capture [--profile a4-print] MESH HEIGHT OUT.npz [KEY=VALUE ...]
     python benchmarks/bench_pack.py [--code DIR] OUTLINES.npz ...
+    python benchmarks/bench_pack.py weight W [--profile a4-print] MESH HEIGHT OUT.npz [KEY=VALUE ...]
 
 `capture` runs the fabrication (profile a4-print or --profile, model.height=HEIGHT, more profile keys as
 KEY=VALUE; PAPERTEMPLATES_OPTIMIZE_STEPS=N for a fixed optimizer run) and saves what the
@@ -11,7 +12,10 @@ seconds `pack` took, the share of a sheet the outlines' area makes and each shee
 (true areas); it checks every placement with shapely on the real outlines (inside the area,
 no two closer than the gap) and fails loudly if one is wrong. ``--code DIR`` imports
 `papertemplates` from DIR instead (e.g. an older commit: ``git archive COMMIT papertemplates
-| tar -x -C DIR``), for before/after numbers. Prints numbers, asserts nothing else.
+| tar -x -C DIR``), for before/after numbers. `weight W` is `capture` with the optimizer's
+compactness weight (``optimize.search.COMPACT_WEIGHT``) set to W, and prints the optimizer's
+templates, the pieces, fab's pages, the outlines' area and convex hulls in sheets and the
+seconds packing took. Prints numbers, asserts nothing else.
 """
 
 from __future__ import annotations
@@ -60,19 +64,28 @@ def placement_problems(shapes, placed, width, height, gap, origin) -> tuple[list
     return problems, by_sheet
 
 
-def capture(mesh_path: str, height: str, out: str, keys: list[str], profile_name: str = "a4-print") -> None:
+def capture(mesh_path: str, height: str, out: str, keys: list[str], profile_name: str = "a4-print",
+            weight: float | None = None) -> None:
     sys.path.insert(0, str(ROOT))
+    import shapely
+
     from papertemplates.config import load_profile
     from papertemplates.fabricate import build
     from papertemplates.mesh import load_mesh
+    from papertemplates.optimize import search
 
+    if weight is not None:
+        search.COMPACT_WEIGHT = weight
     profile = load_profile(profile_name, [f"model.height={height}", *keys])
     seen = {}
     real = build.pack
 
     def spy(shapes, width, height, **kw):
         seen.update(shapes=[np.asarray(s, dtype=np.float64) for s in shapes], width=width, height=height, kw=kw)
-        return real(shapes, width, height, **kw)
+        c = time.process_time()
+        got = real(shapes, width, height, **kw)
+        seen["cpu"] = time.process_time() - c
+        return got
 
     build.pack = spy
     try:
@@ -81,7 +94,13 @@ def capture(mesh_path: str, height: str, out: str, keys: list[str], profile_name
         build.pack = real
     kw = seen["kw"]
     save_outlines(out, seen["shapes"], seen["width"], seen["height"], kw["gap"], kw["origin"])
-    print(f"{out}: {len(seen['shapes'])} templates, {len(result.fabrication.sheets)} sheets in fab")
+    sheet = seen["width"] * seen["height"]
+    polys = [shapely.make_valid(shapely.Polygon(s)) for s in seen["shapes"]]
+    stats = result.fabrication.stats
+    print(f"{out}: compactness weight {search.COMPACT_WEIGHT:g}, {stats.unfolded_templates} templates unfolded, "
+          f"{len(seen['shapes'])} pieces, {len(result.fabrication.sheets)} sheets in fab; area "
+          f"{sum(p.area for p in polys) / sheet:.2f}, hulls {sum(p.convex_hull.area for p in polys) / sheet:.2f} "
+          f"sheets; packing {seen['cpu']:.2f} s CPU")
 
 
 def measure(paths: list[str], code: str | None) -> None:
@@ -115,6 +134,16 @@ def main() -> None:
         ap.add_argument("--profile", default="a4-print")
         a = ap.parse_args(sys.argv[2:])
         capture(a.mesh, a.height, a.out, a.keys, a.profile)
+        return
+    if len(sys.argv) > 2 and sys.argv[1] == "weight":
+        ap = argparse.ArgumentParser(prog="bench_pack.py weight W")
+        ap.add_argument("mesh")
+        ap.add_argument("height")
+        ap.add_argument("out")
+        ap.add_argument("keys", nargs="*")
+        ap.add_argument("--profile", default="a4-print")
+        a = ap.parse_args(sys.argv[3:])
+        capture(a.mesh, a.height, a.out, a.keys, a.profile, weight=float(sys.argv[2]))
         return
     ap = argparse.ArgumentParser(prog="bench_pack.py")
     ap.add_argument("--code", help="import papertemplates from this folder instead")

@@ -20,8 +20,13 @@ from .pieces import Context, Piece
 CopiedPiece = tuple[list[int], list[tuple], list[int], float]
 
 
+#: share of a sheet a template's convex hull may take before :func:`hull_waste` counts it
+HULL_FREE = 0.0
+
+
 def hull_waste(piece: Piece) -> float:
-    """Sheets of room a template claims beyond its paper: its convex hull's area less its faces'.
+    """Sheets of room a template claims beyond its paper: its convex hull's area less its faces'
+    (less :data:`HULL_FREE` of a sheet, when more than its faces).
 
     A sprawling tree of a template leaves its concavities to smaller shapes at best (the
     packer nests by true shape, with a gap and a raster's margin between shapes), so what
@@ -34,8 +39,9 @@ def hull_waste(piece: Piece) -> float:
         return 0.0
     x, y = hull[:, 0], hull[:, 1]
     hull_area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    sheet = ctx.w * ctx.h
     paper = sum(ctx.area[f] for f in piece.order)
-    return max(0.0, hull_area - paper) / (ctx.w * ctx.h)
+    return max(0.0, hull_area - max(paper, HULL_FREE * sheet)) / sheet
 
 
 @dataclass
