@@ -70,8 +70,9 @@ def test_dino_outlines_keep_the_gap_inside_the_area(dino):
     shapes, w, h, gap, origin, placed = dino
     bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
     assert bad == []
-    # 193 small templates: 3 pages, as the packer of a4c11b7 (the third holds one small piece)
-    assert len(by_sheet) == 3
+    # 193 small templates: 3 pages with the packer of a4c11b7 (the third held one small piece) and
+    # with conservative rasters alone; 2 with the spots checked on the true outlines
+    assert len(by_sheet) == 2
 
 
 def test_bunny_big_templates_keep_the_gap_and_no_more_pages_than_before(bunny):
@@ -96,12 +97,22 @@ def test_same_outlines_same_packing(bunny):
     assert again == placed
 
 
-def test_the_finer_grid_for_a_light_last_sheet_is_what_saves_the_fifth_page(monkeypatch):
+def test_the_fifth_page_goes_by_the_finer_grid_or_by_checking_spots_on_the_true_outlines(monkeypatch):
+    import papertemplates.layout as layout
+
     shapes, w, h, gap, origin = _load("bunny-150mm-cutter-steps10.npz")
     monkeypatch.setattr(search, "LIGHT", -1.0)      # no last sheet is light: one packing, no drain
     placed = pack(shapes, w, h, gap=gap, origin=origin)
     bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 4          # spots checked on the true outlines
+    monkeypatch.setattr(layout, "EXACT_REACH", None)  # conservative rasters alone
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
     assert bad == [] and len(by_sheet) == 5
+    monkeypatch.setattr(search, "LIGHT", 0.06)       # ... need the finer grid for the light fifth sheet
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 4
 
 
 def test_the_drain_empties_last_sheets_into_earlier_ones(monkeypatch):

@@ -26,6 +26,10 @@ PIXEL_FRACTION = 1.0 / 160.0
 LARGE_SHARE = 0.08
 #: ... this share take the spot scores of the search (smaller ones the top-left spot)
 MIDDLE_SHARE = 0.02
+#: outlines given as polygons are packed on rasters grown by gap / 2 + EXACT_REACH pixels, not
+#: conservative, and every spot is checked on the true outlines (see :mod:`.raster`); None: the
+#: conservative rasters alone
+EXACT_REACH: float | None = 0.1
 
 
 @dataclass(frozen=True)
@@ -111,14 +115,17 @@ def _pack_shapes(geoms, points, width, height, gap, rotate, origin, pixel, keep=
     areas = [g.area for g in geoms]
     large = [box >= MIDDLE_SHARE * width * height for box in boxes]
 
-    def rasters(px):
-        grow = px * math.sqrt(2.0) / 2.0 + gap / 2.0
-        return [_shape_rasters(geoms[i], points[i], None if triangles is None else triangles[i],
-                               angles[i], px, grow, large[i]) for i in range(len(geoms))]
+    exact = triangles is None and EXACT_REACH is not None
 
+    def rasters(px):
+        grow = gap / 2.0 + (EXACT_REACH * px if exact else px * math.sqrt(2.0) / 2.0)
+        return [_shape_rasters(geoms[i], points[i], None if triangles is None else triangles[i],
+                               angles[i], px, grow, large[i], exact) for i in range(len(geoms))]
+
+    check = gap if exact else None
     # the drain repacks on a grid of half the pixel, unless the caller fixed the pixel
-    grids = [Grid(rasters(pixel), width, height, pixel)]
-    grids.append(grids[0] if fixed_pixel else Grid(rasters(pixel / 2), width, height, pixel / 2))
+    grids = [Grid(rasters(pixel), width, height, pixel, check)]
+    grids.append(grids[0] if fixed_pixel else Grid(rasters(pixel / 2), width, height, pixel / 2, check))
     best = nest(grids[0], grids[1], areas, boxes)
     placements: list[Placement | None] = [None] * len(geoms)
     alone: list[int] = []
@@ -169,8 +176,9 @@ def _angles(i, geom, pts, width, height, rotate) -> tuple[list[float], float]:
     return candidate_angles(geom, fit, extra=extra), box
 
 
-def _shape_rasters(geom, pts, tris, angles, pixel, grow, large: bool) -> ShapeRasters:
-    """Lazy conservative rasters of one shape at each of `angles` (grown once for all of them)."""
+def _shape_rasters(geom, pts, tris, angles, pixel, grow, large: bool, exact: bool = False) -> ShapeRasters:
+    """Lazy rasters of one shape at each of `angles` (grown once for all of them), conservative
+    for the `grow` of :mod:`.raster`; with `exact` the shape itself turned, to check spots on."""
     reach: list = []
 
     def make(r):
@@ -188,7 +196,13 @@ def _shape_rasters(geom, pts, tris, angles, pixel, grow, large: bool) -> ShapeRa
         xs = c * pts[:, 0] - s_ * pts[:, 1]
         ys = s_ * pts[:, 0] + c * pts[:, 1]
         bounds.append((area, max(1, int((ys.max() - ys.min()) / pixel)), max(1, int((xs.max() - xs.min()) / pixel))))
-    return ShapeRasters(make, bounds, large)
+
+    def turn(r):
+        from shapely import affinity
+
+        return affinity.rotate(geom, angles[r], origin=(0.0, 0.0), use_radians=True)
+
+    return ShapeRasters(make, bounds, large, turn if exact else None)
 
 
 def _one_per_sheet(shapes, width, height, rotate, origin) -> list[Placement]:

@@ -18,6 +18,7 @@ FFT correlation of the sheet's occupancy with the raster (large ones).
 
 from __future__ import annotations
 
+import heapq
 import math
 
 import numpy as np
@@ -96,8 +97,13 @@ class RasterPacker:
     core and longest free runs are kept until the sheet changes.
     """
 
-    def __init__(self, width: float, height: float, pixel: float):
+    def __init__(self, width: float, height: float, pixel: float, gap: float | None = None):
         self.pixel = pixel
+        #: with a gap, a spot whose shape is given exactly (:meth:`place`'s `exact`) is taken only
+        #: when the shape keeps more than `gap` from every shape placed so on its sheet
+        self.gap = gap
+        #: per sheet, the exact shapes placed on it (prepared shapely geometries)
+        self.placed: list[list] = []
         self.nw = max(1, int(math.floor(width / pixel + 1e-9)))
         self.nh = max(1, int(math.floor(height / pixel + 1e-9)))
         # a circular correlation of period >= the sheet's size already gives every offset at which
@@ -312,7 +318,7 @@ class RasterPacker:
         return conv[mh - 1:self.nh, mw - 1:self.nw]
 
     def place(self, masks, new_sheet_ok: bool = True, bounds=None, score: str = TOP_LEFT,
-              cache: dict | None = None):
+              cache: dict | None = None, exact=None):
         """Place one shape given its rasters per rotation; returns (sheet, rotation index, dj, di) or None.
 
         The shape goes on the first sheet where some rotation fits; on a new sheet when none
@@ -326,6 +332,10 @@ class RasterPacker:
           sheets before a raster is made
         cache : the shape's own dict of what its rasters give (transforms, runs, cores), kept by
           the caller to reuse over packers of the same grid (a new one per call when None)
+        exact : optional callable(r, dj, di) -> the shape as placed there (a shapely geometry in
+          the area's frame); then the rasters need not be conservative: a spot is taken only once
+          the true shape keeps more than the packer's gap from those on the sheet (spots tried in
+          the order `score` prefers, at most :data:`EXACT_TRIES` a sheet)
         """
         if score not in SCORES:
             raise ValueError(f"score {score!r}: expected one of {', '.join(SCORES)}")
@@ -346,10 +356,10 @@ class RasterPacker:
         for s in range(len(self.sheets)):
             if self.free[s] < need:
                 continue
-            best = self._best_on(s, len(masks), mask, bounds, cache, score)
+            best = self._best_on(s, len(masks), mask, bounds, cache, score, exact)
             if best is not None:
                 r, dj, di = best
-                self._fill(s, made[r], dj, di)
+                self._fill(s, made[r], dj, di, None if exact is None else exact(r, dj, di))
                 return s, r, dj, di
         if not new_sheet_ok:
             return None
@@ -361,11 +371,13 @@ class RasterPacker:
         # top-left: the first rotation that fits, in the corner; else the score chooses on the empty sheet
         best = (fits[0], 0, 0) if score == TOP_LEFT else self._best_on(s, len(masks), mask, bounds, cache, score)
         r, dj, di = best
-        self._fill(s, made[r], dj, di)
+        self._fill(s, made[r], dj, di, None if exact is None else exact(r, dj, di))
         return s, r, dj, di
 
-    def _best_on(self, s: int, n: int, mask, bounds, cache: dict, score: str):
+    def _best_on(self, s: int, n: int, mask, bounds, cache: dict, score: str, exact=None):
         """(rotation, dj, di) of the spot `score` prefers on sheet s over n rotations, or None."""
+        if exact is not None and self.gap is not None and self.placed[s]:
+            return self._best_checked(s, n, mask, bounds, cache, score, exact)
         cores = cache["cores"]
         best = None
         for r in range(n):
@@ -391,8 +403,76 @@ class RasterPacker:
             return None
         return best[0], best[1][-2], best[1][-1]
 
+    def _fits_raster(self, s: int, r: int, mask, bounds, cache: dict) -> bool:
+        """Whether rotation r may fit sheet s at all, by its free regions and cores."""
+        if not self._may_fit(s, *bounds[r]):
+            return False
+        m = mask(r)
+        cores = cache["cores"]
+        if r not in cores:
+            cores[r] = _core(m)
+        return self._may_fit(s, int(m.sum()), *m.shape) and cores[r] <= self._sheet_core(s)
+
+    def _best_checked(self, s: int, n: int, mask, bounds, cache: dict, score: str, exact):
+        """(rotation, dj, di) of the spot `score` prefers on sheet s, over n rotations, among those
+        where the true shape keeps the gap from the shapes on the sheet, or None.
+
+        Each rotation's free spots come in the score's order; the best head over all rotations is
+        checked on the true shapes, and a failed one gives way to its rotation's next spot.
+        """
+        heads, spots = [], {}
+        for r in range(n):
+            if not self._fits_raster(s, r, mask, bounds, cache):
+                continue
+            spots[r] = self._ranked_spots(s, mask(r), cache, r, score)
+            head = next(spots[r], None)
+            if head is not None:
+                heads.append((head[0], r, head[1], head[2]))
+        heapq.heapify(heads)
+        placed = self.placed[s]
+        for _ in range(EXACT_TRIES):
+            if not heads:
+                return None
+            _, r, dj, di = heapq.heappop(heads)
+            if not shapely.dwithin(placed, exact(r, dj, di), self.gap).any():
+                return r, dj, di
+            head = next(spots[r], None)
+            if head is not None:
+                heapq.heappush(heads, (head[0], r, head[1], head[2]))
+        return None
+
+    def _ranked_spots(self, s: int, mask: np.ndarray, cache: dict, r: int, score: str):
+        """The free (dj, di) of `mask` on sheet s as (key, dj, di), best first by `score` (the keys
+        of :meth:`_spot`, :meth:`_compact_spot` and :meth:`_contact_spot`)."""
+        hits = self._hits(s, mask, cache, r, None)
+        if hits is None:
+            return
+        if not isinstance(hits, np.ndarray):
+            hits = np.zeros((self.nh - mask.shape[0] + 1, self.nw - mask.shape[1] + 1), dtype=bool)
+        w = hits.shape[1]
+        free = np.flatnonzero(~hits)
+        if score == TOP_LEFT:
+            for k in free.tolist():
+                dj, di = divmod(k, w)
+                yield (dj, di), dj, di
+            return
+        if score == "box":
+            mh, mw = mask.shape
+            j0, i0, j1, i1 = self._bbox[s]
+            dj = free // w
+            di = free % w
+            value = ((np.maximum(j1, dj + mh) - np.minimum(j0, dj)) * (np.maximum(i1, di + mw) - np.minimum(i0, di))
+                     - (j1 - j0) * (i1 - i0))
+        else:
+            touch = self._touch(s, mask, cache, r)[:hits.shape[0], :w]
+            value = -np.rint(touch.ravel()[free]).astype(np.int64)
+        for k in np.argsort(value, kind="stable").tolist():     # stable: ties row-major
+            dj, di = divmod(int(free[k]), w)
+            yield (int(value[k]), dj, di), dj, di
+
     def add_sheet(self) -> int:
         """Open an empty sheet; returns its index."""
+        self.placed.append([])
         self.sheets.append(np.zeros((self.nh, self.nw), dtype=bool))
         self.free.append(self.nh * self.nw)
         for cached in (self._fft, self._spans, self._rooms, self._cores, self._longest, self._frame_fft):
@@ -400,7 +480,10 @@ class RasterPacker:
         self._bbox.append((self.nh, self.nw, 0, 0))
         return len(self.sheets) - 1
 
-    def _fill(self, s, mask, dj, di):
+    def _fill(self, s, mask, dj, di, geom=None):
+        if geom is not None:
+            shapely.prepare(geom)
+            self.placed[s].append(geom)
         mh, mw = mask.shape
         self.sheets[s][dj:dj + mh, di:di + mw] |= mask
         self.free[s] -= int(mask.sum())
@@ -413,6 +496,9 @@ class RasterPacker:
         self._cores[s] = None
         self._longest[s] = None
 
+
+#: spots checked on the true shapes per shape and sheet before the sheet counts as full for it
+EXACT_TRIES = 60
 
 #: what one FFT collision test costs, in array ORs over the sheet (measured: ~300 us against ~8 us)
 _FFT_COST = 40

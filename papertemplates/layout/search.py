@@ -71,12 +71,16 @@ class ShapeRasters:
     bounds : (pixel count, mh, mw) lower bounds per rotation (to skip sheets before a raster is made)
     large : whether spot scores other than top-left apply (small shapes just fill holes, and
       would cost an FFT per spot test where row runs do)
+    turn : optional callable(r) -> the true shape turned to rotation r (a shapely geometry in the
+      rasters' frame): then spots are checked on it (:meth:`.raster.RasterPacker.place`'s `exact`)
     """
 
-    def __init__(self, make, bounds: list[tuple[int, int, int]], large: bool = True):
+    def __init__(self, make, bounds: list[tuple[int, int, int]], large: bool = True, turn=None):
         self._make = make
         self.bounds = bounds
         self.large = large
+        self.turn = turn
+        self._turned: dict[int, object] = {}
         self._rasters: dict[int, tuple[np.ndarray, float, float]] = {}
         self._counts: dict[int, int] = {}
         #: what the packer derives from the rasters (transforms, runs, cores): the grid is the same
@@ -87,6 +91,15 @@ class ShapeRasters:
         if r not in self._rasters:
             self._rasters[r] = self._make(r)
         return self._rasters[r]
+
+    def at(self, r: int, dj: int, di: int, pixel: float):
+        """The true shape at rotation r placed with its raster at pixel (dj, di) of the area."""
+        from shapely import affinity
+
+        if r not in self._turned:
+            self._turned[r] = self.turn(r)
+        _, x0, y0 = self.raster(r)
+        return affinity.translate(self._turned[r], di * pixel - x0, dj * pixel - y0)
 
     def count(self, r: int) -> int:
         """Pixels of the raster at rotation r."""
@@ -103,6 +116,8 @@ class Grid:
     width: float
     height: float
     pixel: float
+    #: the gap the true shapes keep when the shapes are checked exactly (their `turn` given)
+    gap: float | None = None
 
     @property
     def cells(self) -> int:
@@ -111,7 +126,14 @@ class Grid:
                 * max(1, int(math.floor(self.height / self.pixel + 1e-9))))
 
     def packer(self) -> RasterPacker:
-        return RasterPacker(self.width, self.height, self.pixel)
+        return RasterPacker(self.width, self.height, self.pixel, self.gap)
+
+    def exact(self, i: int):
+        """Shape i's exact placement for :meth:`.raster.RasterPacker.place`, or None."""
+        sh = self.shapes[i]
+        if sh.turn is None or self.gap is None:
+            return None
+        return lambda r, dj, di: sh.at(r, dj, di, self.pixel)
 
 
 def _shares(grids: list[Grid], packing: Packing) -> np.ndarray:
@@ -142,7 +164,7 @@ def _attempt(grid: Grid, order, score: str, index: int = 0) -> Packing:
     for i in order:
         sh = grid.shapes[i]
         got = packer.place(sh.makers, new_sheet_ok=True, bounds=sh.bounds,
-                           score=score if sh.large else TOP_LEFT, cache=sh.cache)
+                           score=score if sh.large else TOP_LEFT, cache=sh.cache, exact=grid.exact(i))
         spots[i] = None if got is None else (*got, index)
     return Packing(tuple(spots), len(packer.sheets))
 
@@ -155,7 +177,7 @@ def _one_sheet(grid: Grid, order, score: str) -> dict[int, tuple[int, int, int]]
     for i in order:
         sh = grid.shapes[i]
         spot = packer.place(sh.makers, new_sheet_ok=False, bounds=sh.bounds,
-                            score=score if sh.large else TOP_LEFT, cache=sh.cache)
+                            score=score if sh.large else TOP_LEFT, cache=sh.cache, exact=grid.exact(i))
         if spot is not None:
             got[i] = spot[1:]
     return got
