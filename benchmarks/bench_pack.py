@@ -2,7 +2,7 @@
 
     python benchmarks/bench_pack.py capture [--profile a4-print] MESH HEIGHT OUT.npz [KEY=VALUE ...]
     python benchmarks/bench_pack.py [--code DIR] OUTLINES.npz ...
-    python benchmarks/bench_pack.py weight W [--profile a4-print] MESH HEIGHT OUT.npz [KEY=VALUE ...]
+    python benchmarks/bench_pack.py weight W[:FREE] [--profile a4-print] MESH HEIGHT OUT.npz [KEY=VALUE ...]
 
 `capture` runs the fabrication (profile a4-print or --profile, model.height=HEIGHT, more profile keys as
 KEY=VALUE; PAPERTEMPLATES_OPTIMIZE_STEPS=N for a fixed optimizer run) and saves what the
@@ -13,7 +13,8 @@ seconds `pack` took, the share of a sheet the outlines' area makes and each shee
 no two closer than the gap) and fails loudly if one is wrong. ``--code DIR`` imports
 `papertemplates` from DIR instead (e.g. an older commit: ``git archive COMMIT papertemplates
 | tar -x -C DIR``), for before/after numbers. `weight W` is `capture` with the optimizer's
-compactness weight (``optimize.search.COMPACT_WEIGHT``) set to W, and prints the optimizer's
+compactness weight (``optimize.search.COMPACT_WEIGHT``) set to W (and
+``optimize.solution.HULL_FREE`` to FREE when given), and prints the optimizer's
 templates, the pieces, fab's pages, the outlines' area and convex hulls in sheets and the
 seconds packing took. Prints numbers, asserts nothing else.
 """
@@ -65,17 +66,20 @@ def placement_problems(shapes, placed, width, height, gap, origin) -> tuple[list
 
 
 def capture(mesh_path: str, height: str, out: str, keys: list[str], profile_name: str = "a4-print",
-            weight: float | None = None) -> None:
+            weight: str | None = None) -> None:
     sys.path.insert(0, str(ROOT))
     import shapely
 
     from papertemplates.config import load_profile
     from papertemplates.fabricate import build
     from papertemplates.mesh import load_mesh
-    from papertemplates.optimize import search
+    from papertemplates.optimize import search, solution
 
     if weight is not None:
-        search.COMPACT_WEIGHT = weight
+        w, _, free = weight.partition(":")
+        search.COMPACT_WEIGHT = float(w)
+        if free:
+            solution.HULL_FREE = float(free)
     profile = load_profile(profile_name, [f"model.height={height}", *keys])
     seen = {}
     real = build.pack
@@ -97,7 +101,8 @@ def capture(mesh_path: str, height: str, out: str, keys: list[str], profile_name
     sheet = seen["width"] * seen["height"]
     polys = [shapely.make_valid(shapely.Polygon(s)) for s in seen["shapes"]]
     stats = result.fabrication.stats
-    print(f"{out}: compactness weight {search.COMPACT_WEIGHT:g}, {stats.unfolded_templates} templates unfolded, "
+    print(f"{out}: compactness weight {search.COMPACT_WEIGHT:g} (hull free {solution.HULL_FREE:g}), "
+          f"{stats.unfolded_templates} templates unfolded, "
           f"{len(seen['shapes'])} pieces, {len(result.fabrication.sheets)} sheets in fab; area "
           f"{sum(p.area for p in polys) / sheet:.2f}, hulls {sum(p.convex_hull.area for p in polys) / sheet:.2f} "
           f"sheets; packing {seen['cpu']:.2f} s CPU")
@@ -143,7 +148,7 @@ def main() -> None:
         ap.add_argument("keys", nargs="*")
         ap.add_argument("--profile", default="a4-print")
         a = ap.parse_args(sys.argv[3:])
-        capture(a.mesh, a.height, a.out, a.keys, a.profile, weight=float(sys.argv[2]))
+        capture(a.mesh, a.height, a.out, a.keys, a.profile, weight=sys.argv[2])
         return
     ap = argparse.ArgumentParser(prog="bench_pack.py")
     ap.add_argument("--code", help="import papertemplates from this folder instead")

@@ -156,3 +156,49 @@ def test_box_score_keeps_the_occupied_box():
 def test_unknown_score_is_refused():
     with pytest.raises(ValueError, match="score"):
         _packer_with_notch().place([np.ones((1, 1), dtype=bool)], score="nearest")
+
+
+def _exact_square(x, y, size):
+    return shapely.box(x, y, x + size, y + size)
+
+
+def test_a_spot_the_raster_allows_is_refused_when_the_true_shapes_are_nearer_than_the_gap():
+    # a 1 x 1 sheet pixel grid of 10 x 10; a 2 x 2 square placed at the corner; the next square's
+    # raster (no growth: not conservative) is free right beside it, at pixel column 2, but the true
+    # squares would then be 0 apart, less than the gap of 1.5: the check moves it to column 4
+    packer = RasterPacker(10.0, 10.0, 1.0, gap=1.5)
+    square = np.ones((2, 2), dtype=bool)
+
+    def at(r, dj, di):
+        return _exact_square(di * 1.0, dj * 1.0, 2.0)
+
+    assert packer.place([square], exact=at) == (0, 0, 0, 0)
+    assert packer.place([square], exact=at) == (0, 0, 0, 4)
+    assert packer.place([square], exact=at) == (0, 0, 0, 8)
+    # the row is full for the gap: the next goes below, two rows down (1.5 apart needs 2 pixels)
+    assert packer.place([square], exact=at) == (0, 0, 4, 0)
+    geoms = packer.placed[0]
+    assert min(a.distance(b) for k, a in enumerate(geoms) for b in geoms[k + 1:]) >= 1.5
+    # without the exact shape the raster alone decides: right beside the first
+    plain = RasterPacker(10.0, 10.0, 1.0, gap=1.5)
+    plain.place([square])
+    assert plain.place([square]) == (0, 0, 0, 2)
+
+
+def test_the_check_tries_other_rotations_and_spots_in_the_scores_order():
+    # an L-shaped occupied area: a 1 x 6 bar fits upright in the notch only; the exact check
+    # refuses every spot nearer than the gap to the placed block, and the other rotation is taken
+    packer = RasterPacker(10.0, 10.0, 1.0, gap=0.5)
+    block = np.ones((10, 6), dtype=bool)
+    packer.place([block], exact=lambda r, dj, di: shapely.box(di, dj, di + 6, dj + 10))
+    flat, upright = np.ones((1, 6), dtype=bool), np.ones((6, 1), dtype=bool)
+    shapes = {0: (6, 1), 1: (1, 6)}          # (width, height) of rotation r
+
+    def at(r, dj, di):
+        w, h = shapes[r]
+        return shapely.box(di, dj, di + w, dj + h)
+
+    got = packer.place([flat, upright], new_sheet_ok=False, exact=at)
+    # columns 6..9 are free; the upright bar at column 6 would touch the block (0 < 0.5): column 7
+    assert got == (0, 1, 0, 7)
+    assert packer.placed[0][1].distance(packer.placed[0][0]) >= 0.5
