@@ -10,6 +10,7 @@ from papertemplates.geometry import convex_hull
 from papertemplates.mesh import mesh_from_arrays
 from papertemplates.optimize import TabRoom, optimize
 from papertemplates.optimize import search as search_mod
+from papertemplates.optimize import solution as solution_mod
 from papertemplates.optimize.pieces import Context, Piece
 from papertemplates.optimize.search import score_of
 from papertemplates.optimize.solution import Solution, hull_waste
@@ -61,7 +62,12 @@ def _l_context():
     return mesh, Context(mesh, Sheet(10.0, 10.0), tabs=ROOM)
 
 
-def test_hull_waste_of_hand_made_pieces():
+@pytest.fixture
+def no_free_hull(monkeypatch):
+    monkeypatch.setattr(solution_mod, "HULL_FREE", 0.0)
+
+
+def test_hull_waste_of_hand_made_pieces(no_free_hull):
     mesh, ctx = _l_context()
     # the L's hull (0,0) (3,0) (3,1) (1,2) (0,2) has area 5, its paper 4: one unit of the 100 of a sheet
     assert hull_waste(_piece(ctx, mesh, _faces(mesh, L_CELLS))) == pytest.approx(0.01, abs=1e-12)
@@ -78,7 +84,19 @@ def test_hull_waste_of_hand_made_pieces():
     assert hull_waste(_piece(ctx, mesh, faces)) == pytest.approx(0.01, abs=1e-12)
 
 
-def test_solution_waste_follows_changes_and_rollback():
+def test_a_hull_under_the_free_share_of_a_sheet_costs_nothing():
+    # the L's hull is 5, its paper 4; HULL_FREE = 0.25 of a sheet is free beyond the paper
+    mesh = _flat_mesh(L_CELLS)
+    faces = _faces(mesh, L_CELLS)
+    assert solution_mod.HULL_FREE == 0.25
+    for side, want in ((10.0, 0.0),                        # free 25 > hull 5: nothing
+                       (4.2, (5.0 - 0.25 * 4.2 ** 2) / 4.2 ** 2),   # free 4.41 between paper and hull
+                       (3.2, (5.0 - 4.0) / 3.2 ** 2)):       # free 2.56 < paper 4: the hull less the paper
+        ctx = Context(mesh, Sheet(side, side), tabs=ROOM)
+        assert hull_waste(_piece(ctx, mesh, faces)) == pytest.approx(want, abs=1e-12), side
+
+
+def test_solution_waste_follows_changes_and_rollback(no_free_hull):
     mesh, ctx = _l_context()
     sol = Solution(ctx, [_piece(ctx, mesh, _faces(mesh, L_CELLS))])
     assert sol.hull_waste == pytest.approx(0.01, abs=1e-12)
@@ -106,7 +124,7 @@ def test_solution_waste_follows_changes_and_rollback():
     assert sol.hull_waste == pytest.approx(0.0, abs=1e-12)
 
 
-def test_solution_waste_equals_a_fresh_measure_after_a_search():
+def test_solution_waste_equals_a_fresh_measure_after_a_search(no_free_hull):
     # after a run of the neighbourhood search (regrowths, absorbs, rollbacks) on a real mesh the
     # incrementally kept sum is the sum measured afresh over the pieces
     from papertemplates.mesh import load_mesh

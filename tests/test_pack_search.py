@@ -202,3 +202,13 @@ def test_the_check_tries_other_rotations_and_spots_in_the_scores_order():
     # columns 6..9 are free; the upright bar at column 6 would touch the block (0 < 0.5): column 7
     assert got == (0, 1, 0, 7)
     assert packer.placed[0][1].distance(packer.placed[0][0]) >= 0.5
+
+
+def test_forty_compacter_bunny_templates_go_on_five_pages():
+    # 40 outlines of a net grown with a compactness weight of 300 (no free hull, seed 2): the
+    # packer of session 9 (conservative rasters alone) needed a sixth page for 5 % of a sheet
+    shapes, w, h, gap, origin = _load("bunny-200mm-steps2000-w300-seed2.npz")
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and sorted(by_sheet) == [0, 1, 2, 3, 4]
+    assert sum(len(g) for g in by_sheet.values()) == len(shapes) == 40

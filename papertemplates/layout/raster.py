@@ -376,8 +376,21 @@ class RasterPacker:
 
     def _best_on(self, s: int, n: int, mask, bounds, cache: dict, score: str, exact=None):
         """(rotation, dj, di) of the spot `score` prefers on sheet s over n rotations, or None."""
-        if exact is not None and self.gap is not None and self.placed[s]:
+        checked = exact is not None and self.gap is not None and bool(self.placed[s])
+        if checked and score != TOP_LEFT:
             return self._best_checked(s, n, mask, bounds, cache, score, exact)
+        best = self._best_raster(s, n, mask, bounds, cache, score)
+        if not checked or best is None or self._clear(s, exact(*best)):
+            return best
+        # the raster's top-left spot is too near on the true shapes: the spots in order, checked
+        return self._best_checked(s, n, mask, bounds, cache, score, exact)
+
+    def _clear(self, s: int, geom) -> bool:
+        """Whether `geom` keeps more than the gap from every shape placed on sheet s."""
+        return not shapely.dwithin(self.placed[s], geom, self.gap).any()
+
+    def _best_raster(self, s: int, n: int, mask, bounds, cache: dict, score: str):
+        """(rotation, dj, di) of the spot `score` prefers on sheet s by the rasters alone, or None."""
         cores = cache["cores"]
         best = None
         for r in range(n):
@@ -429,12 +442,11 @@ class RasterPacker:
             if head is not None:
                 heads.append((head[0], r, head[1], head[2]))
         heapq.heapify(heads)
-        placed = self.placed[s]
         for _ in range(EXACT_TRIES):
             if not heads:
                 return None
             _, r, dj, di = heapq.heappop(heads)
-            if not shapely.dwithin(placed, exact(r, dj, di), self.gap).any():
+            if self._clear(s, exact(r, dj, di)):
                 return r, dj, di
             head = next(spots[r], None)
             if head is not None:

@@ -80,7 +80,7 @@ SHORT_WEIGHT = 1.0
 #: with tabs, one sheet of hull waste (:func:`~.solution.hull_waste`: what templates' convex
 #: hulls hold beyond their paper) costs this many mean edge lengths: sprawling templates
 #: print on more pages (issue 9)
-COMPACT_WEIGHT = 20.0
+COMPACT_WEIGHT = 1000.0
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ CopiedPiece = tuple[list[int], list[tuple], list[int], float]
 
 
 #: share of a sheet a template's convex hull may take before :func:`hull_waste` counts it
-HULL_FREE = 0.0
+HULL_FREE = 0.25
 
 
 def hull_waste(piece: Piece) -> float:
