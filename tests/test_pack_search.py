@@ -212,3 +212,12 @@ def test_forty_compacter_bunny_templates_go_on_five_pages():
     bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
     assert bad == [] and sorted(by_sheet) == [0, 1, 2, 3, 4]
     assert sum(len(g) for g in by_sheet.values()) == len(shapes) == 40
+
+
+def test_the_default_compacter_bunny_net_on_six_pages():
+    # fab's net at 2000 steps with the compactness term (32 pieces): 6 pages, as the session 9
+    # packer; issue 9 asks 5 (not reached on this net)
+    shapes, w, h, gap, origin = _load("bunny-200mm-steps2000-compact.npz")
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 6 and len(shapes) == 32
