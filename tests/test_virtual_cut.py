@@ -135,7 +135,11 @@ def test_a_stroke_cut_twice_is_seen(cameo_job):
 def test_a_stray_score_and_a_stray_cut_are_seen(cameo_job):
     sheet, _, device, folds, strokes = cameo_job
     t = sheet.templates[0]
-    c = t.points.reshape(-1, 2).mean(axis=0)
+    # inside the template's largest face, clear of its sides (the template's vertex mean may lie
+    # on a fold, which a cut there would be, not a stray one)
+    u, v = t.points[:, 1] - t.points[:, 0], t.points[:, 2] - t.points[:, 0]
+    tri = t.points[int(np.argmax(np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])))]
+    c = tri.mean(axis=0)
     slash = np.array([c - [3.0, 1.0], c + [3.0, 1.0]])
     report = virtual_cut(sheet, strokes + [BladeStroke("score", slash)], device, folds)
     assert report.stray_scores > 5.0
