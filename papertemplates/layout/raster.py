@@ -14,7 +14,15 @@ where some candidate rotation has a free spot, at the top-most, then left-most
 free spot. All free spots of a raster are found at once and exactly: from its
 row runs against a table of the sheet's occupied spans (small rasters), or from an
 FFT correlation of the sheet's occupancy with the raster (large ones).
+
+Checked spots: given the true shape at each spot (:meth:`RasterPacker.place`'s `exact`), the
+rasters may be grown less than the conservative reach (``gap / 2`` and a tenth of a pixel in
+:mod:`papertemplates.layout`) and only propose spots: one is taken when the true shape keeps
+more than `gap` from every true shape on its sheet, so the guarantee above rests on that check
+and the room the conservative raster wastes between shapes (about 1.9 pixel) is mostly used.
+A raster still spans its grown shape's bounding box, so a spot inside the grid is inside the area.
 """
+
 
 from __future__ import annotations
 
