@@ -214,9 +214,9 @@ def test_forty_compacter_bunny_templates_go_on_five_pages():
     assert sum(len(g) for g in by_sheet.values()) == len(shapes) == 40
 
 
-def test_the_default_compacter_bunny_net_on_six_pages():
-    # fab's net at 2000 steps with the compactness term (32 pieces): 6 pages, as the session 9
-    # packer; issue 9 asks 5 (not reached on this net)
+def test_the_compacter_bunny_net_on_six_pages():
+    # fab's net at 2000 steps with the compactness term at 1000 (32 pieces): 6 pages, as the
+    # session 9 packer; issue 9 asks 5 (not reached on this net)
     shapes, w, h, gap, origin = _load("bunny-200mm-steps2000-compact.npz")
     placed = pack(shapes, w, h, gap=gap, origin=origin)
     bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)

@@ -79,8 +79,11 @@ SHORT_WEIGHT = 1.0
 
 #: with tabs, one sheet of hull waste (:func:`~.solution.hull_waste`: what templates' convex
 #: hulls hold beyond their paper) costs this many mean edge lengths: sprawling templates
-#: print on more pages (issue 9)
-COMPACT_WEIGHT = 1000.0
+#: print on more pages (issue 9). Off by default: at 1000 the bunny at 200 mm went on 6 pages
+#: in every run (7/7/7/6 without) for 32-37 pieces (26-37 without), but the sphere at 150 mm
+#: on the cutter's sheet (10 steps) took 4 pieces on 4 pages instead of 3 on 3: a template
+#: alone on its sheet gains nothing by being compact (benchmarks/RESULTS.md, session 10)
+COMPACT_WEIGHT = 0.0
 
 
 @dataclass(frozen=True)
