@@ -96,11 +96,16 @@ def test_a_hull_under_the_free_share_of_a_sheet_costs_nothing():
         assert hull_waste(_piece(ctx, mesh, faces)) == pytest.approx(want, abs=1e-12), side
 
 
-def test_solution_waste_follows_changes_and_rollback(no_free_hull):
+def test_solution_waste_follows_changes_and_rollback(no_free_hull, monkeypatch):
+    monkeypatch.setattr(search_mod, "COMPACT_WEIGHT", 1000.0)     # the score measures it when it counts
     mesh, ctx = _l_context()
     sol = Solution(ctx, [_piece(ctx, mesh, _faces(mesh, L_CELLS))])
     assert sol.hull_waste == pytest.approx(0.01, abs=1e-12)
     assert score_of(sol).waste == pytest.approx(0.01, abs=1e-12)
+    base = score_of(sol).cost
+    monkeypatch.setattr(search_mod, "COMPACT_WEIGHT", 0.0)
+    assert score_of(sol).waste == 0.0
+    assert base - score_of(sol).cost == pytest.approx(1000.0 * ctx.mean_len * 0.01, rel=1e-9)
     sol.begin()
     (pid,) = list(sol.pieces)
     sol.remove(pid)

@@ -95,7 +95,7 @@ class Score:
     cost: float
     #: seams too short to carry a tab (0 without tabs)
     short: int = 0
-    #: sheets of hull waste, in the cost with tabs only (0 without tabs)
+    #: sheets of hull waste, in the cost with tabs only (0 without tabs or with COMPACT_WEIGHT 0)
     waste: float = 0.0
 
     def key(self, objective: str):
@@ -111,7 +111,8 @@ def score_of(sol: Solution) -> Score:
     if sol.ctx.tabs is None:
         per_template, waste = TEMPLATE_WEIGHT, 0.0
     else:
-        per_template, waste = TAB_TEMPLATE_WEIGHT, sol.hull_waste
+        # measured only when it counts: each changed template's hull costs a convex hull
+        per_template, waste = TAB_TEMPLATE_WEIGHT, sol.hull_waste if COMPACT_WEIGHT > 0 else 0.0
     return Score(sol.templates, sol.boundary,
                  sol.boundary + sol.ctx.mean_len * (per_template * sol.templates + SHORT_WEIGHT * short
                                                     + COMPACT_WEIGHT * waste), short, waste)
