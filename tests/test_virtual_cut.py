@@ -236,7 +236,10 @@ def test_a_speck_below_one_device_step_is_dust_but_a_corner_cut_off_is_a_piece(c
     nick a speck of paper off: that is dust, not a second piece; a real corner cut off is caught."""
     sheet, _, device, folds, strokes = cameo_job
     tab = np.asarray(sheet.tabs[0].polygon)
-    speck = virtual_cut(sheet, strokes + [BladeStroke("cut", _corner_slash(tab, 0.3, 0.1))], device, folds)
+    # whether a nick this small leaves a speck at all depends on where the corner falls between the
+    # device's steps (the packing moves it): 0.2 mm legs leave one on this sheet, 0.1 mm none,
+    # 0.3 mm (this test's first value) a triangle a step wide once the sheet moved by ~1 mm
+    speck = virtual_cut(sheet, strokes + [BladeStroke("cut", _corner_slash(tab, 0.2, 0.1))], device, folds)
     assert speck.ok, speck.problems
     assert speck.dust == 1
     corner = virtual_cut(sheet, strokes + [BladeStroke("cut", _corner_slash(tab, 1.5, 0.1))], device, folds)
