@@ -70,8 +70,9 @@ def test_dino_outlines_keep_the_gap_inside_the_area(dino):
     shapes, w, h, gap, origin, placed = dino
     bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
     assert bad == []
-    # 193 small templates: 3 pages, as the packer of a4c11b7 (the third holds one small piece)
-    assert len(by_sheet) == 3
+    # 193 small templates: 3 pages with the packer of a4c11b7 (the third held one small piece) and
+    # with conservative rasters alone; 2 with the spots checked on the true outlines
+    assert len(by_sheet) == 2
 
 
 def test_bunny_big_templates_keep_the_gap_and_no_more_pages_than_before(bunny):
@@ -96,12 +97,22 @@ def test_same_outlines_same_packing(bunny):
     assert again == placed
 
 
-def test_the_finer_grid_for_a_light_last_sheet_is_what_saves_the_fifth_page(monkeypatch):
+def test_the_fifth_page_goes_by_the_finer_grid_or_by_checking_spots_on_the_true_outlines(monkeypatch):
+    import papertemplates.layout as layout
+
     shapes, w, h, gap, origin = _load("bunny-150mm-cutter-steps10.npz")
     monkeypatch.setattr(search, "LIGHT", -1.0)      # no last sheet is light: one packing, no drain
     placed = pack(shapes, w, h, gap=gap, origin=origin)
     bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 4          # spots checked on the true outlines
+    monkeypatch.setattr(layout, "EXACT_REACH", None)  # conservative rasters alone
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
     assert bad == [] and len(by_sheet) == 5
+    monkeypatch.setattr(search, "LIGHT", 0.06)       # ... need the finer grid for the light fifth sheet
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 4
 
 
 def test_the_drain_empties_last_sheets_into_earlier_ones(monkeypatch):
@@ -145,3 +156,68 @@ def test_box_score_keeps_the_occupied_box():
 def test_unknown_score_is_refused():
     with pytest.raises(ValueError, match="score"):
         _packer_with_notch().place([np.ones((1, 1), dtype=bool)], score="nearest")
+
+
+def _exact_square(x, y, size):
+    return shapely.box(x, y, x + size, y + size)
+
+
+def test_a_spot_the_raster_allows_is_refused_when_the_true_shapes_are_nearer_than_the_gap():
+    # a 1 x 1 sheet pixel grid of 10 x 10; a 2 x 2 square placed at the corner; the next square's
+    # raster (no growth: not conservative) is free right beside it, at pixel column 2, but the true
+    # squares would then be 0 apart, less than the gap of 1.5: the check moves it to column 4
+    packer = RasterPacker(10.0, 10.0, 1.0, gap=1.5)
+    square = np.ones((2, 2), dtype=bool)
+
+    def at(r, dj, di):
+        return _exact_square(di * 1.0, dj * 1.0, 2.0)
+
+    assert packer.place([square], exact=at) == (0, 0, 0, 0)
+    assert packer.place([square], exact=at) == (0, 0, 0, 4)
+    assert packer.place([square], exact=at) == (0, 0, 0, 8)
+    # the row is full for the gap: the next goes below, two rows down (1.5 apart needs 2 pixels)
+    assert packer.place([square], exact=at) == (0, 0, 4, 0)
+    geoms = packer.placed[0]
+    assert min(a.distance(b) for k, a in enumerate(geoms) for b in geoms[k + 1:]) >= 1.5
+    # without the exact shape the raster alone decides: right beside the first
+    plain = RasterPacker(10.0, 10.0, 1.0, gap=1.5)
+    plain.place([square])
+    assert plain.place([square]) == (0, 0, 0, 2)
+
+
+def test_the_check_tries_other_rotations_and_spots_in_the_scores_order():
+    # an L-shaped occupied area: a 1 x 6 bar fits upright in the notch only; the exact check
+    # refuses every spot nearer than the gap to the placed block, and the other rotation is taken
+    packer = RasterPacker(10.0, 10.0, 1.0, gap=0.5)
+    block = np.ones((10, 6), dtype=bool)
+    packer.place([block], exact=lambda r, dj, di: shapely.box(di, dj, di + 6, dj + 10))
+    flat, upright = np.ones((1, 6), dtype=bool), np.ones((6, 1), dtype=bool)
+    shapes = {0: (6, 1), 1: (1, 6)}          # (width, height) of rotation r
+
+    def at(r, dj, di):
+        w, h = shapes[r]
+        return shapely.box(di, dj, di + w, dj + h)
+
+    got = packer.place([flat, upright], new_sheet_ok=False, exact=at)
+    # columns 6..9 are free; the upright bar at column 6 would touch the block (0 < 0.5): column 7
+    assert got == (0, 1, 0, 7)
+    assert packer.placed[0][1].distance(packer.placed[0][0]) >= 0.5
+
+
+def test_forty_compacter_bunny_templates_go_on_five_pages():
+    # 40 outlines of a net grown with a compactness weight of 300 (no free hull, seed 2): the
+    # packer of session 9 (conservative rasters alone) needed a sixth page for 5 % of a sheet
+    shapes, w, h, gap, origin = _load("bunny-200mm-steps2000-w300-seed2.npz")
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and sorted(by_sheet) == [0, 1, 2, 3, 4]
+    assert sum(len(g) for g in by_sheet.values()) == len(shapes) == 40
+
+
+def test_the_compacter_bunny_net_on_six_pages():
+    # fab's net at 2000 steps with the compactness term at 1000 (32 pieces): 6 pages, as the
+    # session 9 packer; issue 9 asks 5 (not reached on this net)
+    shapes, w, h, gap, origin = _load("bunny-200mm-steps2000-compact.npz")
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 6 and len(shapes) == 32

@@ -94,6 +94,14 @@ TABLESS_WEIGHT = 3.0
 #: wall to judge (bunny, two workers, load 5)
 POOL = 3
 
+#: with tabs, one sheet of hull waste (:func:`~.solution.hull_waste`: what templates' convex
+#: hulls hold beyond their paper) costs this many mean edge lengths: sprawling templates
+#: print on more pages (issue 9). Off by default: at 1000 the bunny at 200 mm went on 6 pages
+#: in every run (7/7/7/6 without) for 32-37 pieces (26-37 without), but the sphere at 150 mm
+#: on the cutter's sheet (10 steps) took 4 pieces on 4 pages instead of 3 on 3: a template
+#: alone on its sheet gains nothing by being compact (benchmarks/RESULTS.md, session 10)
+COMPACT_WEIGHT = 0.0
+
 
 @dataclass(frozen=True)
 class Score:
@@ -104,6 +112,8 @@ class Score:
     cost: float
     #: seams too short to carry a tab (0 without tabs)
     short: int = 0
+    #: sheets of hull waste, in the cost with tabs only (0 without tabs or with COMPACT_WEIGHT 0)
+    waste: float = 0.0
 
     def key(self, objective: str):
         if objective == "boundary":
@@ -115,9 +125,14 @@ class Score:
 
 def score_of(sol: Solution) -> Score:
     short = sol.short_seams
-    per_template = TEMPLATE_WEIGHT if sol.ctx.tabs is None else TAB_TEMPLATE_WEIGHT
+    if sol.ctx.tabs is None:
+        per_template, waste = TEMPLATE_WEIGHT, 0.0
+    else:
+        # measured only when it counts: each changed template's hull costs a convex hull
+        per_template, waste = TAB_TEMPLATE_WEIGHT, sol.hull_waste if COMPACT_WEIGHT > 0 else 0.0
     return Score(sol.templates, sol.boundary,
-                 sol.boundary + sol.ctx.mean_len * (per_template * sol.templates + SHORT_WEIGHT * short), short)
+                 sol.boundary + sol.ctx.mean_len * (per_template * sol.templates + SHORT_WEIGHT * short
+                                                    + COMPACT_WEIGHT * waste), short, waste)
 
 
 def tabbed_cost(boundary: float, mean_len: float, pieces: int, tabless: int) -> float:
