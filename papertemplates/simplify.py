@@ -971,3 +971,354 @@ def obj_bytes(mesh: Mesh, comment: str = "") -> bytes:
     lines += [f"v {x!r} {y!r} {z!r}" for x, y, z in mesh.vertices.tolist()]
     lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in mesh.faces.tolist()]
     return ("\n".join(lines) + "\n").encode("ascii")
+
+
+# --- error-bounded collapse -------------------------------------------------------
+
+#: :func:`bounded_collapse`: points per face edge of the barycentric grid measured on each new face
+#: against the original (4: 15 points a face)
+_GRID = 6
+#: a collapse may leave no new face with a smallest angle under this (radians, about 11 degrees)
+#: unless the faces it replaces already had one that small
+NEEDLE_ANGLE = 0.2
+#: a collapse or flip may turn no face's normal by more than this (cosine: 60 degrees)
+TURN_COS = 0.5
+
+
+def _grid_bary(n: int) -> np.ndarray:
+    """Barycentric points (k, 3) of a triangle: the grid of `n` steps a side, corners included
+    (a moved vertex is where a face strays furthest as often as not)."""
+    pts = [(i, j, n - i - j) for i in range(n + 1) for j in range(n + 1 - i)]
+    return np.array(pts, dtype=np.float64) / n
+
+
+def _closest_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Distance (...) from points `p` to triangles (`a`, `b`, `c`), all (..., 3) and broadcast
+    together (Ericson's closest-point regions)."""
+    ab, ac = b - a, c - a
+    ap, bp, cp = p - a, p - b, p - c
+    d1, d2 = (ap * ab).sum(-1), (ap * ac).sum(-1)
+    d3, d4 = (bp * ab).sum(-1), (bp * ac).sum(-1)
+    d5, d6 = (cp * ab).sum(-1), (cp * ac).sum(-1)
+    vc, vb, va = d1 * d4 - d3 * d2, d5 * d2 - d1 * d6, d3 * d6 - d5 * d4
+    with np.errstate(invalid="ignore", divide="ignore"):
+        denom = va + vb + vc
+        s_in, t_in = vb / denom, vc / denom
+        s_ab = d1 / (d1 - d3)
+        t_ac = d2 / (d2 - d6)
+        w_bc = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+    conds = [(d1 <= 0) & (d2 <= 0), (d3 >= 0) & (d4 <= d3), (vc <= 0) & (d1 >= 0) & (d3 <= 0),
+             (d6 >= 0) & (d5 <= d6), (vb <= 0) & (d2 >= 0) & (d6 <= 0),
+             (va <= 0) & (d4 >= d3) & (d5 >= d6)]
+    s = np.nan_to_num(np.select(conds, [0.0, 1.0, s_ab, 0.0, 0.0, 1.0 - w_bc], s_in))
+    t = np.nan_to_num(np.select(conds, [0.0, 0.0, 0.0, 1.0, t_ac, w_bc], t_in))
+    d = ap - s[..., None] * ab - t[..., None] * ac
+    return np.sqrt((d * d).sum(-1))
+
+
+def point_triangle_distance(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """Distance (p, t) from each of `points` (p, 3) to each triangle of `tri` (t, 3, 3)."""
+    return _closest_distance(points[:, None, :], tri[None, :, 0], tri[None, :, 1], tri[None, :, 2])
+
+
+def _distance_to(reference: Reference, points: np.ndarray, k: int = 4) -> np.ndarray:
+    """Distance (p,) from `points` (p, 3) to the original surface: to the nearest of the faces of
+    their `k` nearest dense samples (never less than the true distance)."""
+    tree: Any = reference.tree
+    k = min(k, tree.n)
+    _, idx = tree.query(points, k=k)
+    tri = reference.triangles[reference.dense_face[np.asarray(idx).reshape(len(points), k)]]   # (p, k, 3, 3)
+    return _closest_distance(points[:, None, :], tri[:, :, 0], tri[:, :, 1], tri[:, :, 2]).min(axis=1)
+
+
+@dataclass(frozen=True, eq=False)
+class BoundedCollapse:
+    """What :func:`bounded_collapse` made.
+
+    mesh : the result (the input's topology)
+    start_faces : faces of the mesh it started from
+    collapses, flips : edges collapsed and flipped
+    share : share of the corner labels `kept` says the result's faces place
+    bound : the largest distance allowed (mesh units)
+    tracked : the largest distance the tracked points measured at the end (mesh units; an upper
+      bound for those points, both ways)
+    """
+
+    mesh: Mesh
+    start_faces: int
+    collapses: int
+    flips: int
+    share: float
+    bound: float
+    tracked: float
+
+
+class _Collapser:
+    """A closed (or bordered, border locked) manifold mesh changed one edge at a time, with every
+    point of the original kept assigned to a face whose distance bounds its distance to the surface."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, reference: Reference, bound: float):
+        self.v = np.array(vertices, dtype=np.float64)
+        self.f = np.array(faces, dtype=np.int64)
+        self.alive = np.ones(len(self.f), bool)
+        self.ref, self.bound = reference, bound
+        self.faces_of: list[set[int]] = [set() for _ in range(len(self.v))]
+        for fi, tri in enumerate(self.f.tolist()):
+            for x in tri:
+                self.faces_of[x].add(fi)
+        loops = border_loops(self.f, len(self.v)) or []
+        self.locked = np.zeros(len(self.v), bool)
+        for loop in loops:
+            self.locked[loop] = True
+        self.quadric = self._quadrics()
+        self.grid = _grid_bary(_GRID)
+        self._assign()
+        self.collapses = self.flips = 0
+        self.dirty = np.ones(len(self.f), bool)            # faces changed since their labels were judged
+
+    def _quadrics(self) -> np.ndarray:
+        """(v, 4, 4) plane quadrics, area-weighted, of each vertex's faces."""
+        tri = self.v[self.f]
+        n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        area = np.linalg.norm(n, axis=1)
+        unit = np.divide(n, area[:, None], out=np.zeros_like(n), where=area[:, None] > 0)
+        plane = np.c_[unit, -np.einsum("ij,ij->i", unit, tri[:, 0])]
+        q = 0.5 * area[:, None, None] * plane[:, :, None] * plane[:, None, :]
+        out = np.zeros((len(self.v), 4, 4))
+        for k in range(3):
+            np.add.at(out, self.f[:, k], q)
+        return out
+
+    def _assign(self) -> None:
+        """Each point of the original to its nearest face (among the faces of its 4 nearest face points)."""
+        from scipy.spatial import cKDTree
+
+        pts = self.ref.points
+        tri = self.v[self.f]
+        grid = np.einsum("bk,fkd->fbd", _BARY, tri).reshape(-1, 3)
+        owner = np.repeat(np.arange(len(self.f)), len(_BARY))
+        k = 4
+        _, idx = cKDTree(grid).query(pts, k=k)
+        cand = owner[idx]
+        from trimesh.triangles import closest_point
+
+        q = np.repeat(pts, k, axis=0)
+        d = np.linalg.norm(closest_point(tri[cand.reshape(-1)], q) - q, axis=1).reshape(-1, k)
+        j = d.argmin(axis=1)
+        face = cand[np.arange(len(pts)), j]
+        self.dist = d[np.arange(len(pts)), j]
+        order = np.argsort(face, kind="stable")
+        cuts = np.searchsorted(face[order], np.arange(len(self.f) + 1))
+        self.members = [order[cuts[i]:cuts[i + 1]] for i in range(len(self.f))]
+
+    def neighbours(self, x: int) -> set[int]:
+        return {int(y) for fi in self.faces_of[x] for y in self.f[fi]} - {x}
+
+    def _surface_ok(self, tri: np.ndarray) -> bool:
+        """Whether the points of new faces `tri` (k, 3, 3) lie within the bound of the original."""
+        pts = np.einsum("bk,fkd->fbd", self.grid, tri).reshape(-1, 3)
+        return bool(_distance_to(self.ref, pts).max() <= self.bound)
+
+    def _reassign(self, ring: list[int], new_faces: list[int], tri: np.ndarray):
+        """The points of faces `ring` measured against triangles `tri` (k, 3, 3) of `new_faces`:
+        (points, their new face, distance), or None when one lies further than the bound."""
+        pts = np.concatenate([self.members[fi] for fi in ring]) if ring else np.zeros(0, np.int64)
+        if not len(pts):
+            return pts, pts, np.zeros(0)
+        d = point_triangle_distance(self.ref.points[pts], tri)
+        j = d.argmin(axis=1)
+        best = d[np.arange(len(pts)), j]
+        if best.max() > self.bound:
+            return None
+        return pts, np.asarray(new_faces)[j], best
+
+    def _commit_members(self, ring: list[int], got) -> None:
+        pts, face, dist = got
+        for fi in ring:
+            self.members[fi] = np.zeros(0, np.int64)
+        if len(pts):
+            self.dist[pts] = dist
+            order = np.argsort(face, kind="stable")
+            fs, starts = np.unique(face[order], return_index=True)
+            for fi, part in zip(fs.tolist(), np.split(pts[order], starts[1:])):
+                self.members[fi] = part
+
+    def _positions(self, a: int, b: int) -> list[np.ndarray]:
+        """Where the kept vertex may go, lowest quadric cost first: the quadric's optimum (when
+        well posed), the ends, the midpoint."""
+        q = self.quadric[a] + self.quadric[b]
+        cands = [self.v[a], self.v[b], 0.5 * (self.v[a] + self.v[b])]
+        m = q[:3, :3]
+        if np.linalg.cond(m) < 1e8:
+            opt = np.linalg.solve(m, -q[:3, 3])
+            # the optimum of a nearly flat ring can lie far off the edge: only near it
+            if np.linalg.norm(opt - cands[2]) <= np.linalg.norm(self.v[a] - self.v[b]):
+                cands.append(opt)
+        cost = [float(np.r_[p, 1.0] @ q @ np.r_[p, 1.0]) for p in cands]
+        return [cands[i] for i in np.argsort(cost, kind="stable")]
+
+    def collapse(self, a: int, b: int, tries: int = 2) -> bool:
+        """Join b onto a (a moves to the best admissible position); False when none is admissible."""
+        if self.locked[a] or self.locked[b]:
+            return False
+        gone = self.faces_of[a] & self.faces_of[b]
+        if len(gone) != 2:
+            return False
+        apex = {int(x) for fi in gone for x in self.f[fi]} - {a, b}
+        if self.neighbours(a) & self.neighbours(b) != apex or len(self.faces_of[a] | self.faces_of[b]) <= 4:
+            return False                               # link condition: the collapse would pinch
+        changed = sorted((self.faces_of[a] | self.faces_of[b]) - gone)
+        ring = sorted(self.faces_of[a] | self.faces_of[b])
+        new_f = self.f[changed].copy()
+        new_f[new_f == b] = a
+        old_tri = self.v[self.f[changed]]
+        old_n = _unit_normals(old_tri)
+        old_min = float(_min_angles(self.v[self.f[ring]]).min())
+        for p in self._positions(a, b)[:tries]:
+            tri = self.v[new_f]
+            tri[new_f == a] = p
+            n = _unit_normals(tri)
+            if (np.einsum("ij,ij->i", n, old_n) < TURN_COS).any():
+                continue
+            if float(_min_angles(tri).min()) < min(old_min, NEEDLE_ANGLE):
+                continue
+            if not self._surface_ok(tri):
+                continue
+            got = self._reassign(ring, changed, tri)
+            if got is None:
+                continue
+            self.v[a] = p
+            for fi, row in zip(changed, new_f):
+                self.f[fi] = row
+            for fi in gone:
+                self.alive[fi] = False
+                for x in self.f[fi]:
+                    self.faces_of[int(x)].discard(fi)
+            self.faces_of[a] = set(changed)
+            self.faces_of[b] = set()
+            self.quadric[a] += self.quadric[b]
+            self._commit_members(ring, got)
+            self.dirty[changed] = True
+            self.collapses += 1
+            return True
+        return False
+
+    def flip(self, a: int, b: int, better) -> bool:
+        """Flip edge a-b when `better`(old (2, 3, 3), new (2, 3, 3)) says so and the bound holds."""
+        if self.locked[a] and self.locked[b]:
+            return False
+        pair = sorted(self.faces_of[a] & self.faces_of[b])
+        if len(pair) != 2:
+            return False
+        f1, f2 = pair
+        r1 = self.f[f1].tolist()
+        k = r1.index(a)
+        if r1[(k + 1) % 3] != b:
+            f1, f2 = f2, f1
+            r1 = self.f[f1].tolist()
+            k = r1.index(a)
+        c = r1[(k + 2) % 3]
+        d = [x for x in self.f[f2].tolist() if x not in (a, b)][0]
+        if c == d or d in self.neighbours(c):
+            return False
+        new = np.array([[a, d, c], [d, b, c]])
+        old_tri, tri = self.v[self.f[[f1, f2]]], self.v[new]
+        if not better(old_tri, tri):
+            return False
+        on = _unit_normals(old_tri)
+        nn = _unit_normals(tri)
+        if np.minimum.reduce([float(x @ y) for x in on for y in nn]) < TURN_COS:
+            return False
+        if not self._surface_ok(tri):
+            return False
+        got = self._reassign([f1, f2], [f1, f2], tri)
+        if got is None:
+            return False
+        self.f[f1], self.f[f2] = new[0], new[1]
+        self.faces_of[a].discard(f2)
+        self.faces_of[b].discard(f1)
+        self.faces_of[c].add(f2)
+        self.faces_of[d].add(f1)
+        self._commit_members([f1, f2], got)
+        self.dirty[[f1, f2]] = True
+        self.flips += 1
+        return True
+
+    def mesh(self, name: str) -> tuple[Mesh, np.ndarray]:
+        """The current mesh (compacted) and the id (k,) of each of its faces here."""
+        ids = np.nonzero(self.alive)[0]
+        v, f = _compact(self.v, self.f[ids])
+        return mesh_from_arrays(v, f, name=name), ids
+
+
+def _inradius(tri: np.ndarray) -> np.ndarray:
+    """Incircle radius (k,) of triangles (k, 3, 3)."""
+    side = np.linalg.norm(tri - np.roll(tri, -1, axis=1), axis=2)
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    per = side.sum(axis=1)
+    return np.divide(2.0 * area, per, out=np.zeros_like(per), where=per > 0)
+
+
+def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, target: float,
+                     rounds: int = 60) -> BoundedCollapse:
+    """`start` with edges collapsed and flipped where its faces lack room for their corner labels,
+    each change accepted only while the shape stays within `bound` (mesh units) of the original.
+
+    kept : callable(tri (k, 3, 3) mesh units, vertex ids (k, 3)) -> (k,) int, the corner labels
+      (0-3) each triangle places
+    target : the share of corner labels to reach; the changes stop there or when none is admissible
+    reference : :meth:`Reference.of` the original: its points (every original vertex and area samples)
+      are each tracked on a face of the result, and a change re-measures the points of the faces it
+      replaces against the faces it makes (the distance to a face bounds the distance to the
+      surface); the new faces' own grid points (corners included) are measured against the original
+
+    Each round judges the faces changed since the last, then goes through the faces lacking a
+    label, smallest incircle first: the shortest of its sides that can be collapsed is (the kept
+    vertex at the quadric's optimum, an end or the middle, whichever of the two cheapest keeps the
+    bound), else its longest side is flipped when that makes the pair rounder. A face next to one
+    changed this round waits for the next (its labels are judged again first).
+    """
+    col = _Collapser(start.vertices, start.faces, reference, bound)
+    k = np.zeros(len(col.f), np.int64)
+    share = 0.0
+    for _ in range(rounds):
+        judge = np.nonzero(col.dirty & col.alive)[0]
+        if len(judge):
+            k[judge] = kept(col.v[col.f[judge]], col.f[judge])
+        col.dirty[:] = False
+        live = np.nonzero(col.alive)[0]
+        share = float(k[live].sum()) / (3 * len(live))
+        if share >= target:
+            break
+        lacking = live[k[live] < 3]
+        order = lacking[np.argsort(_inradius(col.v[col.f[lacking]]), kind="stable")]
+        if not _round(col, order):
+            break
+    mesh, _ = col.mesh(start.name)
+    tracked = float(col.dist.max()) if len(col.dist) else 0.0
+    return BoundedCollapse(mesh, start.n_faces, col.collapses, col.flips, share, bound, tracked)
+
+
+def _round(col: _Collapser, order: np.ndarray) -> int:
+    """One round of :func:`bounded_collapse` over faces `order` (k,): the changes made."""
+    touched = np.zeros(len(col.alive), bool)
+    changes = 0
+    for fi in order.tolist():
+        if not col.alive[fi] or touched[fi]:
+            continue
+        row = col.f[fi].tolist()
+        sides = sorted(((row[i], row[(i + 1) % 3]) for i in range(3)),
+                       key=lambda e: float(np.linalg.norm(col.v[e[0]] - col.v[e[1]])))
+        done = next((a for a, b in sides if col.collapse(a, b)), None)
+        if done is None and col.flip(*sides[-1], _rounder):
+            done = sides[-1][0]
+        if done is not None:
+            changes += 1
+            for x in [done, *col.neighbours(done)]:
+                touched[list(col.faces_of[x])] = True
+    return changes
+
+
+def _rounder(old: np.ndarray, new: np.ndarray) -> bool:
+    """Whether a flip raises the smaller incircle of its two faces (by 5 %)."""
+    return float(_inradius(new).min()) > 1.05 * float(_inradius(old).min())

@@ -38,11 +38,13 @@ from ..mesh import Mesh, mesh_from_arrays
 from ..simplify import (
     ATTEMPTS,
     PRE_REDUCE,
+    BoundedCollapse,
     Reference,
     ShapeError,
-    relax,
     Simplification,
+    bounded_collapse,
     close_holes,
+    relax,
     shape_error,
     simplify,
     topology,
@@ -52,6 +54,7 @@ from .fit import (
     CORNERS,
     FIT_LIMIT,
     corner_options,
+    corners_kept,
     fitting_scale,
     labels_kept,
     rim_faces,
@@ -104,7 +107,19 @@ class Progress:
 
 
 #: which rule of ``model.faces: auto`` gave the count (:class:`FaceChoice`.rule)
-LABELS, SHAPE, NEAREST = "labels", "shape", "nearest"
+LABELS, SHAPE, NEAREST, BOUNDED = "labels", "shape", "nearest", "bounded"
+
+#: auto's third rule (:func:`_bounded`): the error-bounded collapse keeps every tracked point within
+#: this share of :data:`SHAPE_AIM` (the points it tracks are a sample: the shape error measured
+#: afterwards on other points, and by trimesh, stayed under 0.9 % on the 69k bunny)
+BOUND_SHARE = 0.9
+#: it starts from the decimation of the fewest faces, from :data:`BOUNDED_START` times the first
+#: rule's count up (doubling), whose largest distance is within this share of :data:`SHAPE_AIM`
+BOUNDED_START = 8
+BOUNDED_START_ERROR = 0.6
+#: and it is taken when its faces, laid flat, place at least this share of their corner labels
+#: (the 69k bunny at 0.965 kept 9x % of its vertex labels in fab: see benchmarks/RESULTS.md)
+BOUNDED_SHARE = 0.96
 
 
 @dataclass(frozen=True)
@@ -117,8 +132,13 @@ class FaceChoice:
       SHAPE: the fewest faces keeping the shape within :data:`SHAPE_AIM` % whose faces, relaxed
       (:func:`~papertemplates.simplify.relax`), hold that share; NEAREST: of the counts whose relaxed
       faces hold it, the nearest the original (none keeps the shape within the aim)
+      BOUNDED: the first rule's count was more than :data:`SHAPE_AIM` % off, and a finer decimation
+      collapsed where its faces lack label room while the shape stays within the aim
+      (:func:`~papertemplates.simplify.bounded_collapse`) holds :data:`BOUNDED_SHARE` of them
     labels_count : the count the LABELS rule gave
     relaxed : whether the mesh chosen is that count's decimation relaxed
+    bounded_faces, bounded_share : what the error-bounded collapse reached (faces, share of corner
+      labels placed, faces flat), when it was tried; None when not
     """
 
     faces: int
@@ -126,10 +146,15 @@ class FaceChoice:
     rule: str = LABELS
     labels_count: int = 0
     relaxed: bool = False
+    bounded_faces: int | None = None
+    bounded_share: float | None = None
 
     def describe(self) -> str:
         """What the count is, for fab's summary."""
         room = f"room for {100 * KEPT_SHARE:g} % of their corner labels"
+        if self.rule == BOUNDED:
+            return (f"collapsed where faces lacked label room while the shape stayed within {SHAPE_AIM:g} %; "
+                    f"{100 * (self.bounded_share or 0.0):.1f} % of their corner labels have room")
         if self.rule == SHAPE:
             return f"the fewest faces keeping the shape within {SHAPE_AIM:g} % with {room}"
         if self.rule == NEAREST:
@@ -215,6 +240,7 @@ class _Candidates:
         self.simplified: dict[int, Simplification | None] = {}
         self.relaxed: dict[int, Simplification | None] = {}
         self.errors: dict[tuple[bool, int], float] = {}
+        self.bounded: tuple[Simplification, BoundedCollapse] | None = None
         self.steps, self.total, self.t0 = 0, total, time.monotonic()
 
     def _step(self) -> None:
@@ -247,13 +273,15 @@ class _Candidates:
         not simplify."""
         if (relaxed, n) not in self.errors:
             s = self.get_relaxed(n) if relaxed else self.get(n)
-            if s is None:
-                self.errors[relaxed, n] = math.inf
-            else:
-                factor, extent = self._scale(s.mesh)
-                e = self.measure.error(s.mesh.vertices, s.mesh.faces, samples=MEASURE_POINTS, k=ERROR_NEIGHBOURS)
-                self.errors[relaxed, n] = 100.0 * e.max * factor / extent if extent > 0 else 0.0
+            self.errors[relaxed, n] = math.inf if s is None else self._percent(s.mesh)
         return self.errors[relaxed, n]
+
+    def _percent(self, mesh: Mesh) -> float:
+        """Largest distance of `mesh` from the original (the quick measure), in % of the model's
+        height (or size)."""
+        factor, extent = self._scale(mesh)
+        e = self.measure.error(mesh.vertices, mesh.faces, samples=MEASURE_POINTS, k=ERROR_NEIGHBOURS)
+        return 100.0 * e.max * factor / extent if extent > 0 else 0.0
 
     def _scale(self, mesh: Mesh) -> tuple[float, float]:
         """mm per mesh unit at the model's size, and the extent (mm) the percentages refer to."""
@@ -290,6 +318,37 @@ class _Candidates:
         """Mesh units of the larger of :data:`SHAPE_AIM` % and `percent` % of the model's extent."""
         factor, extent = self._scale(mesh)
         return max(SHAPE_AIM, percent) / 100.0 * extent / factor
+
+    def get_bounded(self, chosen: int) -> tuple[Simplification, BoundedCollapse] | None:
+        """The error-bounded collapse (:func:`~papertemplates.simplify.bounded_collapse`) of the
+        decimation of the fewest faces from :data:`BOUNDED_START` times `chosen` up (doubling) whose
+        largest distance is within :data:`BOUNDED_START_ERROR` %; None when no count of the mesh is."""
+        if self.bounded is None:
+            start = None
+            n = min(BOUNDED_START * chosen, self.mesh.n_faces)
+            while start is None:
+                source = self.mesh if n >= self.base.n_faces else self.base
+                try:
+                    # one plain decimation: the collapse that follows decides the faces
+                    s = simplify(source, n, self.reference, attempts=ATTEMPTS[4:5]).mesh
+                except MeshError:
+                    s = None
+                if s is not None and self._percent(s) <= BOUNDED_START_ERROR:
+                    start = s
+                elif n >= self.mesh.n_faces:
+                    return None
+                n = min(2 * n, self.mesh.n_faces)
+            factor, extent = self._scale(start)
+            cfg = replace(self.profile.labels, size=self.profile.labels.min_size)
+            self._step()
+            b = bounded_collapse(start, self.measure, BOUND_SHARE * SHAPE_AIM / 100.0 * extent / factor,
+                                 lambda tri, ids: corners_kept(tri * factor, ids, cfg), KEPT_SHARE)
+            share = self.share(b.mesh)                 # judged again as numbered in the result
+            simp = Simplification(b.mesh, self.mesh.n_faces, b.mesh.n_faces,
+                                  topology(b.mesh.faces, len(b.mesh.vertices)), ATTEMPTS[4][0],
+                                  _CORNERS if share >= KEPT_SHARE else _NONE)
+            self.bounded = (simp, replace(b, share=share))
+        return self.bounded
 
     def fits(self, n: int) -> bool:
         s = self.get(n)
@@ -369,10 +428,31 @@ def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoic
     chosen = _search(cand.fits, floor, n, start)
     if chosen is None:
         raise ConfigError(_too_small(mesh, profile, cand, floor))
-    choice = _nearer(cand, chosen, n)
+    choice = _bounded(cand, chosen)
+    if choice is None or choice.rule != BOUNDED:
+        plain = _nearer(cand, chosen, n)
+        choice = plain if choice is None else replace(plain, bounded_faces=choice.bounded_faces,
+                                                      bounded_share=choice.bounded_share, tried=cand.steps)
     if progress is not None:
         progress(Progress(cand.steps, cand.steps, 0.0))
     return choice, cand
+
+
+def _bounded(cand: _Candidates, chosen: int) -> FaceChoice | None:
+    """Auto's third rule, tried first when `chosen` (the first rule's count) leaves the shape more
+    than :data:`SHAPE_AIM` % off: the error-bounded collapse (:meth:`_Candidates.get_bounded`).
+    A BOUNDED choice when its faces hold :data:`BOUNDED_SHARE` of their corner labels; else a
+    choice of `chosen` that only records what it reached (None when it was not tried or could
+    not start)."""
+    if cand.error_percent(chosen) <= SHAPE_AIM:
+        return None
+    got = cand.get_bounded(chosen)
+    if got is None:
+        return None
+    simp, b = got
+    rule = BOUNDED if b.share >= BOUNDED_SHARE else LABELS
+    return FaceChoice(simp.mesh.n_faces if rule == BOUNDED else chosen, cand.steps, rule, chosen,
+                      bounded_faces=simp.mesh.n_faces, bounded_share=b.share)
 
 
 def _nearer(cand: _Candidates, chosen: int, top: int) -> FaceChoice:
@@ -467,7 +547,10 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
     closed = holes.mesh
     if want == "auto":
         choice, cand = choose_faces(closed, profile, progress)
-        simp = cand.get_relaxed(choice.faces) if choice.relaxed else cand.get(choice.faces)
+        if choice.rule == BOUNDED and cand.bounded is not None:
+            simp = cand.bounded[0]
+        else:
+            simp = cand.get_relaxed(choice.faces) if choice.relaxed else cand.get(choice.faces)
     else:
         want = int(want)                    # the profile reader allows a count or 'auto' only
         try:

@@ -28,14 +28,40 @@ _CHUNK = 4000
 def flat_faces(mesh: Mesh) -> np.ndarray:
     """Every face laid flat on its own (f, 3, 2): vertex 0 at the origin, side 0 along +x,
     vertex 2 on the side that keeps the face's winding counter-clockwise."""
-    a, b, c = mesh.side_length[:, 0], mesh.side_length[:, 1], mesh.side_length[:, 2]
+    return _flat(mesh.side_length)
+
+
+def flat_triangles(tri: np.ndarray) -> np.ndarray:
+    """Triangles (k, 3, 3) laid flat on their own (k, 3, 2), as :func:`flat_faces` lays faces."""
+    return _flat(np.linalg.norm(np.roll(tri, -1, axis=1) - tri, axis=2))
+
+
+def _flat(side: np.ndarray) -> np.ndarray:
+    """Triangles of side lengths `side` (k, 3) (side i from corner i to i+1) laid flat (k, 3, 2)."""
+    a, b, c = side[:, 0], side[:, 1], side[:, 2]
     with np.errstate(invalid="ignore", divide="ignore"):
         x = np.where(a > 0, (a * a + c * c - b * b) / (2 * a), 0.0)
     y = np.sqrt(np.maximum(c * c - x * x, 0.0))
-    out = np.zeros((mesh.n_faces, 3, 2))
+    out = np.zeros((len(side), 3, 2))
     out[:, 1, 0] = a
     out[:, 2, 0] = x
     out[:, 2, 1] = y
+    return out
+
+
+def corners_kept(tri: np.ndarray, vertex_ids: np.ndarray, cfg: LabelsProfile) -> np.ndarray:
+    """How many of their three corner labels (k,) int 0-3 triangles `tri` (k, 3, 3) mm place, each
+    laid flat on its own, the labels reading `vertex_ids` (k, 3) (the placer's own choice, as
+    :func:`labels_kept` with CORNERS; for faces not yet in a :class:`Mesh`)."""
+    k = len(tri)
+    if not k or not cfg.vertex:
+        return np.full(k, 3 if cfg.vertex else 0, np.int64)
+    out = np.full(k, 3, np.int64)
+    for s in range(0, k, _CHUNK):
+        opts = vertex_options(flat_triangles(tri[s:s + _CHUNK]), np.arange(min(_CHUNK, k - s)),
+                              np.asarray(vertex_ids[s:s + _CHUNK], np.int64), cfg)
+        _, lost = choose(opts, 0.5 * cfg.margin, cfg.min_size)
+        out[s:s + _CHUNK] -= np.bincount(opts.key[lost], minlength=min(_CHUNK, k - s))
     return out
 
 
