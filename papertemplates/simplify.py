@@ -983,6 +983,11 @@ _GRID = 6
 NEEDLE_ANGLE = 0.2
 #: a collapse or flip may turn no face's normal by more than this (cosine: 60 degrees)
 TURN_COS = 0.5
+#: a vertex move is tried in this many directions over its tangent plane, by these shares of the
+#: longest side of its faces, and made when the smallest incircle of its faces grows by this factor
+_MOVE_DIRECTIONS = 8
+_MOVE_STEPS = np.array([0.08, 0.16, 0.3])
+MOVE_GAIN = 1.02
 
 
 def _grid_bary(n: int) -> np.ndarray:
@@ -994,12 +999,20 @@ def _grid_bary(n: int) -> np.ndarray:
 
 def _closest_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Distance (...) from points `p` to triangles (`a`, `b`, `c`), all (..., 3) and broadcast
-    together (Ericson's closest-point regions)."""
-    ab, ac = b - a, c - a
-    ap, bp, cp = p - a, p - b, p - c
-    d1, d2 = (ap * ab).sum(-1), (ap * ac).sum(-1)
-    d3, d4 = (bp * ab).sum(-1), (bp * ac).sum(-1)
-    d5, d6 = (cp * ab).sum(-1), (cp * ac).sum(-1)
+    together (Ericson's closest-point regions; coordinates taken apart, as sums over an axis of
+    three cost more than the arithmetic)."""
+    px, py, pz = p[..., 0], p[..., 1], p[..., 2]
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    abx, aby, abz = b[..., 0] - ax, b[..., 1] - ay, b[..., 2] - az
+    acx, acy, acz = c[..., 0] - ax, c[..., 1] - ay, c[..., 2] - az
+    apx, apy, apz = px - ax, py - ay, pz - az
+    d1 = apx * abx + apy * aby + apz * abz
+    d2 = apx * acx + apy * acy + apz * acz
+    ab_ab = abx * abx + aby * aby + abz * abz
+    ab_ac = abx * acx + aby * acy + abz * acz
+    ac_ac = acx * acx + acy * acy + acz * acz
+    d3, d4 = d1 - ab_ab, d2 - ab_ac                 # (p - b) . ab, (p - b) . ac
+    d5, d6 = d1 - ab_ac, d2 - ac_ac                 # (p - c) . ab, (p - c) . ac
     vc, vb, va = d1 * d4 - d3 * d2, d5 * d2 - d1 * d6, d3 * d6 - d5 * d4
     with np.errstate(invalid="ignore", divide="ignore"):
         denom = va + vb + vc
@@ -1012,8 +1025,8 @@ def _closest_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray
              (va <= 0) & (d4 >= d3) & (d5 >= d6)]
     s = np.nan_to_num(np.select(conds, [0.0, 1.0, s_ab, 0.0, 0.0, 1.0 - w_bc], s_in))
     t = np.nan_to_num(np.select(conds, [0.0, 0.0, 0.0, 1.0, t_ac, w_bc], t_in))
-    d = ap - s[..., None] * ab - t[..., None] * ac
-    return np.sqrt((d * d).sum(-1))
+    dx, dy, dz = apx - s * abx - t * acx, apy - s * aby - t * acy, apz - s * abz - t * acz
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 def point_triangle_distance(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
@@ -1037,7 +1050,7 @@ class BoundedCollapse:
 
     mesh : the result (the input's topology)
     start_faces : faces of the mesh it started from
-    collapses, flips : edges collapsed and flipped
+    collapses, flips, moves : edges collapsed and flipped, vertices moved
     share : share of the corner labels `kept` says the result's faces place
     bound : the largest distance allowed (mesh units)
     tracked : the largest distance the tracked points measured at the end (mesh units; an upper
@@ -1048,6 +1061,7 @@ class BoundedCollapse:
     start_faces: int
     collapses: int
     flips: int
+    moves: int
     share: float
     bound: float
     tracked: float
@@ -1072,9 +1086,11 @@ class _Collapser:
             self.locked[loop] = True
         self.quadric = self._quadrics()
         self.grid = _grid_bary(_GRID)
+        self.coarse = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [1 / 3, 1 / 3, 1 / 3]])
         self._assign()
-        self.collapses = self.flips = 0
+        self.collapses = self.flips = self.moves = 0
         self.dirty = np.ones(len(self.f), bool)            # faces changed since their labels were judged
+        self.refused = np.zeros(len(self.f), bool)         # faces all of whose changes were refused
 
     def _quadrics(self) -> np.ndarray:
         """(v, 4, 4) plane quadrics, area-weighted, of each vertex's faces."""
@@ -1090,45 +1106,56 @@ class _Collapser:
         return out
 
     def _assign(self) -> None:
-        """Each point of the original to its nearest face (among the faces of its 4 nearest face points)."""
+        """Each piece of the original (:func:`_pieces`) to the face nearest its centre (among the
+        faces of its 4 nearest face points), and its distance from that face."""
         from scipy.spatial import cKDTree
 
-        pts = self.ref.points
+        self.pieces = _pieces(self.ref.triangles, 2.0 * self.bound)
+        centre = self.pieces.mean(axis=1)
         tri = self.v[self.f]
         grid = np.einsum("bk,fkd->fbd", _BARY, tri).reshape(-1, 3)
         owner = np.repeat(np.arange(len(self.f)), len(_BARY))
-        k = 4
-        _, idx = cKDTree(grid).query(pts, k=k)
-        cand = owner[idx]
-        from trimesh.triangles import closest_point
-
-        q = np.repeat(pts, k, axis=0)
-        d = np.linalg.norm(closest_point(tri[cand.reshape(-1)], q) - q, axis=1).reshape(-1, k)
+        _, idx = cKDTree(grid).query(centre, k=4)
+        cand = owner[idx]                                                    # (e, 4)
+        d = np.stack([self._piece_distance(self.pieces, tri[cand[:, j]]) for j in range(4)], axis=1)
         j = d.argmin(axis=1)
-        face = cand[np.arange(len(pts)), j]
-        self.dist = d[np.arange(len(pts)), j]
+        face = cand[np.arange(len(centre)), j]
+        self.dist = d[np.arange(len(centre)), j]
         order = np.argsort(face, kind="stable")
         cuts = np.searchsorted(face[order], np.arange(len(self.f) + 1))
         self.members = [order[cuts[i]:cuts[i + 1]] for i in range(len(self.f))]
+
+    @staticmethod
+    def _piece_distance(pieces: np.ndarray, tri: np.ndarray) -> np.ndarray:
+        """Largest distance (e,) of the corners of `pieces` (e, 3, 3) from triangles `tri` (e, 3, 3),
+        pair by pair: the distance to one triangle is convex, so no point of a piece is further."""
+        return _closest_distance(pieces, tri[:, None, 0], tri[:, None, 1], tri[:, None, 2]).max(axis=1)
 
     def neighbours(self, x: int) -> set[int]:
         return {int(y) for fi in self.faces_of[x] for y in self.f[fi]} - {x}
 
     def _surface_ok(self, tri: np.ndarray) -> bool:
         """Whether the points of new faces `tri` (k, 3, 3) lie within the bound of the original."""
-        pts = np.einsum("bk,fkd->fbd", self.grid, tri).reshape(-1, 3)
-        return bool(_distance_to(self.ref, pts).max() <= self.bound)
+        # the corners and the middle first: most changes refused are refused on those alone
+        for grid in (self.coarse, self.grid):
+            pts = np.einsum("bk,fkd->fbd", grid, tri).reshape(-1, 3)
+            if _distance_to(self.ref, pts).max() > self.bound:
+                return False
+        return True
 
     def _reassign(self, ring: list[int], new_faces: list[int], tri: np.ndarray):
-        """The points of faces `ring` measured against triangles `tri` (k, 3, 3) of `new_faces`:
-        (points, their new face, distance), or None when one lies further than the bound."""
+        """The pieces of the original on faces `ring` measured against triangles `tri` (k, 3, 3) of
+        `new_faces` (each piece's distance from a face: its corners' largest): (pieces, their new
+        face, distance), or None when one lies further than the bound."""
         pts = np.concatenate([self.members[fi] for fi in ring]) if ring else np.zeros(0, np.int64)
         if not len(pts):
             return pts, pts, np.zeros(0)
-        d = point_triangle_distance(self.ref.points[pts], tri)
+        corners = self.pieces[pts]                                       # (e, 3, 3)
+        d = point_triangle_distance(corners.reshape(-1, 3), tri).reshape(len(pts), 3, len(tri)).max(axis=1)
         j = d.argmin(axis=1)
         best = d[np.arange(len(pts)), j]
-        if best.max() > self.bound:
+        # a piece the start already judged further (it straddles two faces) may not grow further
+        if (best > np.maximum(self.bound, self.dist[pts])).any():
             return None
         return pts, np.asarray(new_faces)[j], best
 
@@ -1244,11 +1271,82 @@ class _Collapser:
         self.flips += 1
         return True
 
+    def move(self, x: int, tries: int = 3) -> bool:
+        """Move vertex `x` over the surface where the smallest incircle of its faces grows most
+        (by :data:`MOVE_GAIN` at least), its height over the original kept (as :func:`relax`
+        keeps it); False when no such position keeps the bound."""
+        if self.locked[x]:
+            return False
+        ring = sorted(self.faces_of[x])
+        rows = self.f[ring]
+        tri = self.v[rows]
+        here = float(_inradius(tri).min())
+        normal = _unit_normals(tri).sum(axis=0)
+        ln = float(np.linalg.norm(normal))
+        if ln == 0:
+            return False
+        normal /= ln
+        u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+        u /= np.linalg.norm(u)
+        w = np.cross(normal, u)
+        reach = float(np.linalg.norm(tri - self.v[x], axis=2).max())
+        ang = np.linspace(0.0, 2.0 * np.pi, _MOVE_DIRECTIONS, endpoint=False)
+        steps = np.outer(_MOVE_STEPS * reach, np.ones(len(ang))).reshape(-1)
+        ang = np.tile(ang, len(_MOVE_STEPS))
+        cand = self.v[x] + steps[:, None] * (np.cos(ang)[:, None] * u + np.sin(ang)[:, None] * w)
+        near, _ = _nearest_on(self.ref, np.r_[self.v[x:x + 1], cand], k=4)
+        height = float((self.v[x] - near[0]) @ normal)
+        cand = near[1:] + height * normal
+        trial = np.broadcast_to(tri, (len(cand), *tri.shape)).copy()     # (c, r, 3, 3)
+        at = rows == x
+        trial[:, at] = cand[:, None, :]
+        gain = _inradius(trial.reshape(-1, 3, 3)).reshape(len(cand), len(ring)).min(axis=1)
+        old_n = _unit_normals(tri)
+        for i in np.argsort(-gain, kind="stable")[:tries].tolist():
+            if gain[i] <= MOVE_GAIN * here:
+                break
+            t = trial[i]
+            if (np.einsum("ij,ij->i", _unit_normals(t), old_n) < TURN_COS).any():
+                continue
+            if float(_min_angles(t).min()) < min(float(_min_angles(tri).min()), NEEDLE_ANGLE):
+                continue
+            if not self._surface_ok(t):
+                continue
+            got = self._reassign(ring, ring, t)
+            if got is None:
+                continue
+            self.v[x] = cand[i]
+            self._commit_members(ring, got)
+            self.dirty[ring] = True
+            self.moves += 1
+            return True
+        return False
+
     def mesh(self, name: str) -> tuple[Mesh, np.ndarray]:
         """The current mesh (compacted) and the id (k,) of each of its faces here."""
         ids = np.nonzero(self.alive)[0]
         v, f = _compact(self.v, self.f[ids])
         return mesh_from_arrays(v, f, name=name), ids
+
+
+def _pieces(tri: np.ndarray, length: float) -> np.ndarray:
+    """Triangles `tri` (t, 3, 3) cut in four (at their sides' middles) until no side is longer than
+    `length`: (e, 3, 3). A piece is judged against one face of the result, so a large piece (a
+    closed hole's fill) straddling two would be judged too far."""
+    out = []
+    todo = tri
+    for _ in range(8):
+        side = np.linalg.norm(np.roll(todo, -1, axis=1) - todo, axis=2).max(axis=1)
+        big = side > length
+        out.append(todo[~big])
+        todo = todo[big]
+        if not len(todo):
+            break
+        a, b, c = todo[:, 0], todo[:, 1], todo[:, 2]
+        ab, bc, ca = 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)
+        todo = np.concatenate([np.stack(t, axis=1) for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
+    out.append(todo)
+    return np.concatenate(out)
 
 
 def _inradius(tri: np.ndarray) -> np.ndarray:
@@ -1260,17 +1358,18 @@ def _inradius(tri: np.ndarray) -> np.ndarray:
 
 
 def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, target: float,
-                     rounds: int = 60) -> BoundedCollapse:
+                     rounds: int = 60, moves: bool = True) -> BoundedCollapse:
     """`start` with edges collapsed and flipped where its faces lack room for their corner labels,
     each change accepted only while the shape stays within `bound` (mesh units) of the original.
 
-    kept : callable(tri (k, 3, 3) mesh units, vertex ids (k, 3)) -> (k,) int, the corner labels
-      (0-3) each triangle places
+    kept : callable(tri (k, 3, 3) mesh units, vertex ids (k, 3), edges of the mesh now) -> (k,) int,
+      the corner labels (0-3) each triangle places
     target : the share of corner labels to reach; the changes stop there or when none is admissible
-    reference : :meth:`Reference.of` the original: its points (every original vertex and area samples)
-      are each tracked on a face of the result, and a change re-measures the points of the faces it
-      replaces against the faces it makes (the distance to a face bounds the distance to the
-      surface); the new faces' own grid points (corners included) are measured against the original
+    reference : :meth:`Reference.of` the original: each of its faces (cut into pieces of sides at most
+      twice the bound) is tracked on a face of the result, and a change re-measures the pieces of
+      the faces it replaces against the faces it makes (the distance of a piece's corners from one
+      face bounds the distance of every point of the piece from the surface); the new faces' own
+      grid points (corners included) are measured against the original
 
     Each round judges the faces changed since the last, then goes through the faces lacking a
     label, smallest incircle first: the shortest of its sides that can be collapsed is (the kept
@@ -1284,7 +1383,7 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
     for _ in range(rounds):
         judge = np.nonzero(col.dirty & col.alive)[0]
         if len(judge):
-            k[judge] = kept(col.v[col.f[judge]], col.f[judge])
+            k[judge] = kept(col.v[col.f[judge]], col.f[judge], 3 * int(col.alive.sum()) // 2)
         col.dirty[:] = False
         live = np.nonzero(col.alive)[0]
         share = float(k[live].sum()) / (3 * len(live))
@@ -1292,19 +1391,20 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
             break
         lacking = live[k[live] < 3]
         order = lacking[np.argsort(_inradius(col.v[col.f[lacking]]), kind="stable")]
-        if not _round(col, order):
+        if not _round(col, order, moves):
             break
     mesh, _ = col.mesh(start.name)
     tracked = float(col.dist.max()) if len(col.dist) else 0.0
-    return BoundedCollapse(mesh, start.n_faces, col.collapses, col.flips, share, bound, tracked)
+    return BoundedCollapse(mesh, start.n_faces, col.collapses, col.flips, col.moves, share, bound, tracked)
 
 
-def _round(col: _Collapser, order: np.ndarray) -> int:
-    """One round of :func:`bounded_collapse` over faces `order` (k,): the changes made."""
+def _round(col: _Collapser, order: np.ndarray, moves: bool = True) -> int:
+    """One round of :func:`bounded_collapse` over faces `order` (k,): the changes made. A face all
+    of whose changes were refused is not tried again until something near it changes."""
     touched = np.zeros(len(col.alive), bool)
     changes = 0
     for fi in order.tolist():
-        if not col.alive[fi] or touched[fi]:
+        if not col.alive[fi] or touched[fi] or col.refused[fi]:
             continue
         row = col.f[fi].tolist()
         sides = sorted(((row[i], row[(i + 1) % 3]) for i in range(3)),
@@ -1312,10 +1412,15 @@ def _round(col: _Collapser, order: np.ndarray) -> int:
         done = next((a for a, b in sides if col.collapse(a, b)), None)
         if done is None and col.flip(*sides[-1], _rounder):
             done = sides[-1][0]
-        if done is not None:
-            changes += 1
-            for x in [done, *col.neighbours(done)]:
-                touched[list(col.faces_of[x])] = True
+        if done is None and moves:
+            done = next((x for x in row if col.move(x)), None)
+        if done is None:
+            col.refused[fi] = True
+            continue
+        changes += 1
+        near = [f for x in [done, *col.neighbours(done)] for f in col.faces_of[x]]
+        touched[near] = True
+        col.refused[near] = False
     return changes
 
 

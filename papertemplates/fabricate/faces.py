@@ -115,11 +115,11 @@ LABELS, SHAPE, NEAREST, BOUNDED = "labels", "shape", "nearest", "bounded"
 BOUND_SHARE = 0.9
 #: it starts from the decimation of the fewest faces, from :data:`BOUNDED_START` times the first
 #: rule's count up (doubling), whose largest distance is within this share of :data:`SHAPE_AIM`
-BOUNDED_START = 8
-BOUNDED_START_ERROR = 0.6
-#: and it is taken when its faces, laid flat, place at least this share of their corner labels
-#: (the 69k bunny at 0.965 kept 9x % of its vertex labels in fab: see benchmarks/RESULTS.md)
-BOUNDED_SHARE = 0.96
+BOUNDED_START = 5
+BOUNDED_START_ERROR = 0.75
+#: and it is taken when its faces, laid flat, place at least this share of their corner labels beside a
+#: seam id (what fab keeps of them: the 69k bunny's 646 faces at 93.0 % kept 93.4 %)
+BOUNDED_SHARE = 0.90
 
 
 @dataclass(frozen=True)
@@ -154,7 +154,7 @@ class FaceChoice:
         room = f"room for {100 * KEPT_SHARE:g} % of their corner labels"
         if self.rule == BOUNDED:
             return (f"collapsed where faces lacked label room while the shape stayed within {SHAPE_AIM:g} %; "
-                    f"{100 * (self.bounded_share or 0.0):.1f} % of their corner labels have room")
+                    f"{100 * (self.bounded_share or 0.0):.1f} % of their corner labels have room beside a seam id")
         if self.rule == SHAPE:
             return f"the fewest faces keeping the shape within {SHAPE_AIM:g} % with {room}"
         if self.rule == NEAREST:
@@ -341,12 +341,15 @@ class _Candidates:
             factor, extent = self._scale(start)
             cfg = replace(self.profile.labels, size=self.profile.labels.min_size)
             self._step()
-            b = bounded_collapse(start, self.measure, BOUND_SHARE * SHAPE_AIM / 100.0 * extent / factor,
-                                 lambda tri, ids: corners_kept(tri * factor, ids, cfg), KEPT_SHARE)
-            share = self.share(b.mesh)                 # judged again as numbered in the result
+            # a fabricated face prints a seam id or two besides its corners: faces collapsed only
+            # until they hold their corners alone came out of fab with 91 % of their vertex labels
+            b = bounded_collapse(start, self.reference, BOUND_SHARE * SHAPE_AIM / 100.0 * extent / factor,
+                                 lambda tri, ids, edges: _kept_with_seam(tri * factor, ids, cfg, edges), KEPT_SHARE)
+            mm = _mm(b.mesh, self.profile)
+            # judged again as numbered in the result
+            share = float(_kept_with_seam(mm.vertices[mm.faces], mm.faces, cfg, len(mm.edges)).sum()) / (3 * mm.n_faces)
             simp = Simplification(b.mesh, self.mesh.n_faces, b.mesh.n_faces,
-                                  topology(b.mesh.faces, len(b.mesh.vertices)), ATTEMPTS[4][0],
-                                  _CORNERS if share >= KEPT_SHARE else _NONE)
+                                  topology(b.mesh.faces, len(b.mesh.vertices)), ATTEMPTS[4][0], self.rank(b.mesh))
             self.bounded = (simp, replace(b, share=share))
         return self.bounded
 
@@ -360,6 +363,17 @@ class _Candidates:
 
     def near(self, n: int) -> bool:
         return self.fits_relaxed(n) and self.error_percent(n, True) <= SHAPE_AIM
+
+
+def _kept_with_seam(tri: np.ndarray, ids: np.ndarray, cfg, edges: int) -> np.ndarray:
+    """Corner labels (k,) each triangle `tri` (k, 3, 3) mm keeps beside the id of whichever one side
+    is cut (:func:`.fit.corners_kept`), the id as wide as a mesh of `edges` edges numbers them; the
+    faces that lack room for their corners alone are not tried with an id (a third of the cost)."""
+    k = corners_kept(tri, ids, cfg)
+    full = k == 3
+    if full.any():
+        k[full] = corners_kept(tri[full], ids[full], cfg, "5" * len(str(max(edges, 1))))
+    return k
 
 
 def relaxed(s: Simplification, reference: Reference, budget: float, rank=None) -> Simplification:

@@ -49,19 +49,37 @@ def _flat(side: np.ndarray) -> np.ndarray:
     return out
 
 
-def corners_kept(tri: np.ndarray, vertex_ids: np.ndarray, cfg: LabelsProfile) -> np.ndarray:
+def corners_kept(tri: np.ndarray, vertex_ids: np.ndarray, cfg: LabelsProfile,
+                 seam_text: str | None = None) -> np.ndarray:
     """How many of their three corner labels (k,) int 0-3 triangles `tri` (k, 3, 3) mm place, each
     laid flat on its own, the labels reading `vertex_ids` (k, 3) (the placer's own choice, as
-    :func:`labels_kept` with CORNERS; for faces not yet in a :class:`Mesh`)."""
+    :func:`labels_kept`; for faces not yet in a :class:`Mesh`).
+
+    seam_text : when given, each face also places a seam id of this text beside whichever one of its
+      sides is cut (each side tried in turn, the fewest corners kept counted: ONE_SEAM)"""
     k = len(tri)
     if not k or not cfg.vertex:
         return np.full(k, 3 if cfg.vertex else 0, np.int64)
+    variants: list[tuple[int, ...]] = [()] if seam_text is None or not cfg.edge else [(0,), (1,), (2,)]
+    nv = len(variants)
     out = np.full(k, 3, np.int64)
-    for s in range(0, k, _CHUNK):
-        opts = vertex_options(flat_triangles(tri[s:s + _CHUNK]), np.arange(min(_CHUNK, k - s)),
-                              np.asarray(vertex_ids[s:s + _CHUNK], np.int64), cfg)
+    chunk = max(1, _CHUNK // nv)
+    for s in range(0, k, chunk):
+        flat = flat_triangles(tri[s:s + chunk])
+        m = len(flat)
+        local = np.arange(m)
+        corners = vertex_options(flat, local, np.asarray(vertex_ids[s:s + chunk], np.int64), cfg)
+        parts = []
+        for j, sides in enumerate(variants):
+            if sides:
+                parts.append(edge_options([seam_text or ""] * m, local * nv + j, flat, np.full(m, sides[0]),
+                                          np.zeros(m, np.int64), cfg))
+            parts.append(replace(corners, key=corners.key * nv + j))   # each variant placed on its own
+        opts = Options.concat(parts)
         _, lost = choose(opts, 0.5 * cfg.margin, cfg.min_size)
-        out[s:s + _CHUNK] -= np.bincount(opts.key[lost], minlength=min(_CHUNK, k - s))
+        is_corner = opts.corner[lost] >= 0
+        lost_c = np.bincount(opts.key[lost][is_corner], minlength=m * nv).reshape(m, nv)
+        out[s:s + chunk] -= lost_c.max(axis=1)
     return out
 
 
