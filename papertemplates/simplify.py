@@ -978,6 +978,10 @@ def obj_bytes(mesh: Mesh, comment: str = "") -> bytes:
 #: :func:`bounded_collapse`: points per face edge of the barycentric grid measured on each new face
 #: against the original (4: 15 points a face)
 _GRID = 6
+#: and faces whose grid comes within FINE_SHARE of the bound again on a grid of this many steps (the
+#: dinosaur's faces passed 0.9 % by 0.08 % between the points of the 6-step grid)
+_FINE_GRID = 14
+FINE_SHARE = 0.7
 #: a collapse may leave no new face with a smallest angle under this (radians, about 11 degrees)
 #: unless the faces it replaces already had one that small
 NEEDLE_ANGLE = 0.2
@@ -1086,6 +1090,7 @@ class _Collapser:
             self.locked[loop] = True
         self.quadric = self._quadrics()
         self.grid = _grid_bary(_GRID)
+        self.fine = _grid_bary(_FINE_GRID)
         self.coarse = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [1 / 3, 1 / 3, 1 / 3]])
         self._assign()
         self.collapses = self.flips = self.moves = 0
@@ -1137,10 +1142,18 @@ class _Collapser:
     def _surface_ok(self, tri: np.ndarray) -> bool:
         """Whether the points of new faces `tri` (k, 3, 3) lie within the bound of the original."""
         # the corners and the middle first: most changes refused are refused on those alone
-        for grid in (self.coarse, self.grid):
-            pts = np.einsum("bk,fkd->fbd", grid, tri).reshape(-1, 3)
-            if _distance_to(self.ref, pts).max() > self.bound:
-                return False
+        pts = np.einsum("bk,fkd->fbd", self.coarse, tri).reshape(-1, 3)
+        if _distance_to(self.ref, pts).max() > self.bound:
+            return False
+        pts = np.einsum("bk,fkd->fbd", self.grid, tri)
+        d = _distance_to(self.ref, pts.reshape(-1, 3)).reshape(len(tri), -1).max(axis=1)
+        if d.max() > self.bound:
+            return False
+        # a face near the bound on its grid may pass it between the grid's points: a finer grid there
+        near = d > FINE_SHARE * self.bound
+        if near.any():
+            pts = np.einsum("bk,fkd->fbd", self.fine, tri[near]).reshape(-1, 3)
+            return bool(_distance_to(self.ref, pts).max() <= self.bound)
         return True
 
     def _reassign(self, ring: list[int], new_faces: list[int], tri: np.ndarray):

@@ -613,9 +613,16 @@ def shape_note(profile: Profile, simplified: Simplified | None) -> list[str]:
     n = simplified.mesh.n_faces
     grow = math.sqrt(simplified.finer / n)
     off = simplified.percent(simplified.error.max)
-    return [(f"the shape is {off:.1f} % of its {simplified.extent_name} off at its largest; about "
-             f"{simplified.finer} faces keep it within {SHAPE_AIM:g} %, and they have room for their labels "
-             f"from about {_size_text(profile, grow)}")]
+    out = [(f"the shape is {off:.1f} % of its {simplified.extent_name} off at its largest; about "
+            f"{simplified.finer} faces keep it within {SHAPE_AIM:g} %, and they have room for their labels "
+            f"from about {_size_text(profile, grow)}")]
+    c = simplified.choice
+    if c.bounded_faces is not None and c.bounded_share is not None:
+        # the trade-off the third rule found, so the choice between shape and labels is the reader's
+        out.append(f"collapsing only where faces lack label room keeps the shape within {SHAPE_AIM:g} % with "
+                   f"{c.bounded_faces} faces, but only {100 * c.bounded_share:.0f} % of their corner labels have "
+                   f"room beside a seam id (auto takes that from {100 * BOUNDED_SHARE:g} %)")
+    return out
 
 
 def advice(result: FabResult, profile: Profile, simplified: Simplified | None) -> list[str]:
