@@ -18,6 +18,8 @@ from papertemplates.config import load_profile
 from papertemplates.errors import ConfigError, MeshError
 from papertemplates.fabricate.build import fabricate
 from papertemplates.fabricate.faces import (
+    BOUNDED,
+    BOUNDED_SHARE,
     KEPT_SHARE,
     NEAREST,
     SHAPE,
@@ -27,6 +29,7 @@ from papertemplates.fabricate.faces import (
     advice,
     dropped_count,
     prepare,
+    shape_note,
 )
 from papertemplates.fabricate.fit import (
     ALL_SEAMS,
@@ -449,9 +452,14 @@ def test_auto_on_the_closed_bunny_keeps_it_closed_unturned_and_near():
         return n / np.linalg.norm(n, axis=1, keepdims=True)
     agree = np.einsum("ij,ij->i", unit(m.vertices[m.faces]), unit(closed.vertices[closed.faces[near]]))
     assert (agree > 0).mean() >= 0.97, (agree <= 0).sum()
-    # the second rule (relaxed faces) took it from 450 faces, 1.97 % off, to 506-535, 1.58-1.65 %
-    assert s.choice is not None and s.choice.relaxed and m.n_faces > s.choice.labels_count
-    assert s.percent(s.error.mean) < 0.5 and s.percent(s.error.max) < 1.8
+    # the first rule gave 450 faces, 1.97 % off (the second, relaxed, 506-535 faces, 1.58-1.65 %); the
+    # third, collapsing a 2250-face decimation where faces lack label room within 0.9 % of the height,
+    # gave 662 faces, 0.90 % off, 96.8 % of their corners with room beside a seam id
+    assert s.choice is not None and s.choice.rule == BOUNDED and not s.choice.relaxed
+    assert s.choice.bounded_faces == m.n_faces > s.choice.labels_count
+    assert s.choice.bounded_share is not None and s.choice.bounded_share >= 0.95
+    assert s.percent(s.error.mean) < 0.5 and s.percent(s.error.max) <= 1.0
+    assert "within 1 %" in s.choice.describe()
 
 
 def test_search_finds_the_largest_passing_count():
@@ -535,6 +543,12 @@ def test_auto_on_the_dinosaur_keeps_its_foot():
     assert topology(m.faces, len(m.vertices)).closed and _signed_volume(m) > 0
     assert s.percent(s.error.max) <= 5.0 and s.percent(s.error.mean) <= 0.8
     assert _corner_share(m, prof) >= KEPT_SHARE
+    # the third rule was tried and not taken: within 0.9 % its faces hold too few labels (measured:
+    # about 380 faces, 80-85 % of their corners with room beside a seam id); fab's note says so
+    assert s.choice.rule != BOUNDED and s.choice.bounded_faces is not None
+    assert s.choice.bounded_share is not None and s.choice.bounded_share < BOUNDED_SHARE
+    note = shape_note(prof, s)
+    assert any(f"with {s.choice.bounded_faces} faces, but only" in t for t in note), note
 
 
 # --- model.faces ------------------------------------------------------------------
@@ -679,7 +693,8 @@ def test_auto_refuses_a_count_that_is_no_longer_the_shape(tmp_path, capsys):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, faces", [("bunny-zipper-69k", "600"), ("dino-mc5492", "auto")])
+@pytest.mark.parametrize("name, faces", [("bunny-zipper-69k", "600"), ("dino-mc5492", "auto"),
+                                         ("bunny-zipper-69k", "auto")])
 def test_simplified_models_cut_out_and_fold_back(name, faces):
     """The issue's meshes as `fab --faces` makes them (holes closed, simplified), on the Cameo
     profile: the virtual cut runs every sheet's cut file over it and one piece per template falls

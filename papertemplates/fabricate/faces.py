@@ -117,6 +117,9 @@ BOUND_SHARE = 0.9
 #: rule's count up (doubling), whose largest distance is within this share of :data:`SHAPE_AIM`
 BOUNDED_START = 5
 BOUNDED_START_ERROR = 0.75
+#: ... and at most this many times :func:`estimate_faces` (at 200 mm: the 69k bunny starts at 2250
+#: faces, 0.8 of it; the dinosaur at 1560, 2.0)
+BOUNDED_START_CAP = 3.0
 #: and it is taken when its faces, laid flat, place at least this share of their corner labels beside a
 #: seam id (what fab keeps of them: the 69k bunny's 646 faces at 93.0 % kept 93.4 %)
 BOUNDED_SHARE = 0.90
@@ -326,7 +329,12 @@ class _Candidates:
         if self.bounded is None:
             start = None
             n = min(BOUNDED_START * chosen, self.mesh.n_faces)
+            # a start far finer than equilateral faces holding their labels could be (a small model)
+            # would take many collapses to leave few faces lacking room: not tried
+            most = BOUNDED_START_CAP * estimate_faces(self.mesh, self.profile)
             while start is None:
+                if n > most:
+                    return None
                 source = self.mesh if n >= self.base.n_faces else self.base
                 try:
                     # one plain decimation: the collapse that follows decides the faces
