@@ -2,6 +2,7 @@
 
     python benchmarks/bench_simplify.py [--height 200mm] [--faces auto] [--profile a4-print] [MESH ...]
     python benchmarks/bench_simplify.py --sweep 150,200,300,450,600,900 [MESH ...]
+    python benchmarks/bench_simplify.py --collapse [--height 200mm] [MESH ...]
 
 For each mesh: the whole command as a user runs it (load, simplify, unfold, tabs, labels,
 layout, writing the PDF, the SVGs, the JSON and NAME-simplified.obj into a temporary
@@ -11,6 +12,14 @@ height), vertex labels and seam-id copies kept, templates, sheets, and the secon
 then, where Blender and /work/shared/tools/epm_run.py are there, how many islands Blender's
 Export Paper Model makes of the same NAME-simplified.obj on the same printable area (EPM's
 islands have no tabs; ours fit the area with theirs).
+
+With ``--collapse``: ``model.faces: auto``'s choice (holes closed, the search, then the third
+rule, :func:`papertemplates.simplify.bounded_collapse`, when the first rule's count is more than
+1 % off): the first rule's count and its largest distance, the collapse's start (faces, largest
+distance), what it made (faces, collapses / flips / vertex moves, share of corner labels placed
+beside a seam id with the faces laid flat), its processor time and auto's whole choice's, the rule
+taken, and the result's shape error twice: the reported measure (60 000 points a surface) and
+trimesh's exact closest points (every vertex and 60 000 samples of each surface, both ways).
 
 With ``--sweep``: for each face count, the library's steps instead of the command (holes
 closed, :func:`papertemplates.simplify.simplify`, then the same mesh relaxed by
@@ -96,6 +105,58 @@ def sweep(paths: list[Path], counts: list[int], profile_name: str, height: str) 
                       f"| {labels.edge.kept_percent:.1f} % | {time.perf_counter() - t0:.1f} |", flush=True)
 
 
+def collapse_table(paths: list[Path], profile_name: str, height: str) -> None:
+    """The --collapse table (see the module)."""
+    import numpy as np
+    import trimesh
+
+    from papertemplates.config import load_profile
+    from papertemplates.fabricate.faces import _extent, choose_faces
+    from papertemplates.fabricate.scale import model_scale, scaled_mesh
+    from papertemplates.mesh import load_mesh
+    from papertemplates.simplify import close_holes, shape_error
+
+    prof = load_profile(profile_name, [f"model.height={height}", "model.faces=auto"])
+    print(f"profile {profile_name}, model.height={height}, model.faces=auto")
+    print("| mesh | first rule: faces, max % | collapse start: faces, max % | collapsed to | collapses / flips / moves "
+          "| corners with room beside a seam id | collapse CPU s | auto CPU s | rule | max / mean % (reported) "
+          "| max % (trimesh, both ways) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for path in paths:
+        closed = close_holes(load_mesh(path)).mesh
+        t0 = time.process_time()
+        choice, cand = choose_faces(closed, prof)
+        auto_cpu = time.process_time() - t0
+        first = f"{choice.labels_count}, {cand.error_percent(choice.labels_count):.2f}"
+        if cand.bounded is None:
+            print(f"| {path.stem} | {first} | not tried | | | | | {auto_cpu:.1f} | {choice.rule} | | |", flush=True)
+            continue
+        simp, b = cand.bounded
+        m = simp.mesh
+        factor = model_scale(m, prof.model, prof.source)
+        extent, _ = _extent(scaled_mesh(m, factor), prof)
+        e = shape_error(closed, m, 60_000, k=4).scaled(factor)
+        worst = 0.0
+        a = trimesh.Trimesh(closed.vertices, closed.faces, process=False)
+        r = trimesh.Trimesh(m.vertices, m.faces, process=False)
+        for x, y in ((a, r), (r, a)):
+            pts = np.concatenate([x.vertices, trimesh.sample.sample_surface(x, 60_000, seed=7)[0]])
+            worst = max(worst, float(trimesh.proximity.closest_point(y, pts)[1].max()))
+        start_pct = cand._percent(_start_mesh(cand, choice.labels_count, b.start_faces))
+        print(f"| {path.stem} | {first} | {b.start_faces}, {start_pct:.2f} | {m.n_faces} "
+              f"| {b.collapses} / {b.flips} / {b.moves} | {100 * b.share:.1f} % | {b.cpu_seconds:.1f} | {auto_cpu:.1f} "
+              f"| {choice.rule} | {100 * e.max / extent:.2f} / {100 * e.mean / extent:.2f} "
+              f"| {100 * worst * factor / extent:.2f} |", flush=True)
+
+
+def _start_mesh(cand, chosen: int, faces: int):
+    """The decimation the collapse started from (made again as get_bounded makes it)."""
+    from papertemplates.simplify import ATTEMPTS, simplify
+
+    source = cand.mesh if faces >= cand.base.n_faces else cand.base
+    return simplify(source, faces, cand.reference, attempts=ATTEMPTS[4:5]).mesh
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("meshes", nargs="*")
@@ -103,7 +164,12 @@ def main() -> None:
     ap.add_argument("--height", default="200mm", help="model.height (default 200mm)")
     ap.add_argument("--faces", default="auto", help="--faces value (default auto)")
     ap.add_argument("--sweep", help="face counts, comma-separated: the library table instead of fab")
+    ap.add_argument("--collapse", action="store_true", help="auto's third rule step by step instead of fab")
     args = ap.parse_args()
+    if args.collapse:
+        collapse_table([Path(n) if Path(n).exists() else DATA / n for n in (args.meshes or MESHES[:2])],
+                       args.profile, args.height)
+        return
     if args.sweep:
         paths = [Path(n) if Path(n).exists() else DATA / n for n in (args.meshes or MESHES[:2])]
         sweep(paths, [int(c) for c in args.sweep.split(",")], args.profile, args.height)

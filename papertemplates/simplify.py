@@ -1057,8 +1057,9 @@ class BoundedCollapse:
     collapses, flips, moves : edges collapsed and flipped, vertices moved
     share : share of the corner labels `kept` says the result's faces place
     bound : the largest distance allowed (mesh units)
-    tracked : the largest distance the tracked points measured at the end (mesh units; an upper
-      bound for those points, both ways)
+    tracked : the largest distance of the original's pieces from the result at the end (mesh
+      units; an upper bound for every point of the original)
+    cpu_seconds : processor time the collapse took (this process)
     """
 
     mesh: Mesh
@@ -1069,6 +1070,7 @@ class BoundedCollapse:
     share: float
     bound: float
     tracked: float
+    cpu_seconds: float = 0.0
 
 
 class _Collapser:
@@ -1390,6 +1392,9 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
     bound), else its longest side is flipped when that makes the pair rounder. A face next to one
     changed this round waits for the next (its labels are judged again first).
     """
+    import time
+
+    t0 = time.process_time()
     col = _Collapser(start.vertices, start.faces, reference, bound)
     k = np.zeros(len(col.f), np.int64)
     share = 0.0
@@ -1408,7 +1413,8 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
             break
     mesh, _ = col.mesh(start.name)
     tracked = float(col.dist.max()) if len(col.dist) else 0.0
-    return BoundedCollapse(mesh, start.n_faces, col.collapses, col.flips, col.moves, share, bound, tracked)
+    return BoundedCollapse(mesh, start.n_faces, col.collapses, col.flips, col.moves, share, bound, tracked,
+                           time.process_time() - t0)
 
 
 def _round(col: _Collapser, order: np.ndarray, moves: bool = True) -> int:
