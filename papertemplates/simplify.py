@@ -1060,6 +1060,7 @@ class BoundedCollapse:
     tracked : the largest distance of the original's pieces from the result at the end (mesh
       units; an upper bound for every point of the original)
     cpu_seconds : processor time the collapse took (this process)
+    gave_up : whether it stopped at `give_up` (see :func:`bounded_collapse`)
     """
 
     mesh: Mesh
@@ -1071,6 +1072,7 @@ class BoundedCollapse:
     bound: float
     tracked: float
     cpu_seconds: float = 0.0
+    gave_up: bool = False
 
 
 class _Collapser:
@@ -1373,13 +1375,16 @@ def _inradius(tri: np.ndarray) -> np.ndarray:
 
 
 def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, target: float,
-                     rounds: int = 60, moves: bool = True) -> BoundedCollapse:
+                     rounds: int = 60, moves: bool = True, give_up: float | None = None) -> BoundedCollapse:
     """`start` with edges collapsed and flipped where its faces lack room for their corner labels,
     each change accepted only while the shape stays within `bound` (mesh units) of the original.
 
     kept : callable(tri (k, 3, 3) mesh units, vertex ids (k, 3), edges of the mesh now) -> (k,) int,
       the corner labels (0-3) each triangle places
     target : the share of corner labels to reach; the changes stop there or when none is admissible
+    give_up : stop too once the faces no change could help (all refused, nothing near them changed
+      since) lack more than 1 - `give_up` of all corners: the share can no longer reach `give_up`
+      unless a later change near them frees them (None: never)
     reference : :meth:`Reference.of` the original: each of its faces (cut into pieces of sides at most
       twice the bound) is tracked on a face of the result, and a change re-measures the pieces of
       the faces it replaces against the faces it makes (the distance of a piece's corners from one
@@ -1397,7 +1402,7 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
     t0 = time.process_time()
     col = _Collapser(start.vertices, start.faces, reference, bound)
     k = np.zeros(len(col.f), np.int64)
-    share = 0.0
+    share, gave_up = 0.0, False
     for _ in range(rounds):
         judge = np.nonzero(col.dirty & col.alive)[0]
         if len(judge):
@@ -1407,6 +1412,10 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
         share = float(k[live].sum()) / (3 * len(live))
         if share >= target:
             break
+        stuck = float((3 - k[live][col.refused[live]]).sum()) / (3 * len(live))
+        if give_up is not None and stuck > 1.0 - give_up:
+            gave_up = True
+            break
         lacking = live[k[live] < 3]
         order = lacking[np.argsort(_inradius(col.v[col.f[lacking]]), kind="stable")]
         if not _round(col, order, moves):
@@ -1414,7 +1423,7 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
     mesh, _ = col.mesh(start.name)
     tracked = float(col.dist.max()) if len(col.dist) else 0.0
     return BoundedCollapse(mesh, start.n_faces, col.collapses, col.flips, col.moves, share, bound, tracked,
-                           time.process_time() - t0)
+                           time.process_time() - t0, gave_up)
 
 
 def _round(col: _Collapser, order: np.ndarray, moves: bool = True) -> int:

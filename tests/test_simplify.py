@@ -548,7 +548,7 @@ def test_auto_on_the_dinosaur_keeps_its_foot():
     assert s.choice.rule != BOUNDED and s.choice.bounded_faces is not None
     assert s.choice.bounded_share is not None and s.choice.bounded_share < BOUNDED_SHARE
     note = shape_note(prof, s)
-    assert any(f"with {s.choice.bounded_faces} faces, but only" in t for t in note), note
+    assert any(f"{s.choice.bounded_faces} faces" in t and "but only" in t for t in note), note
 
 
 # --- model.faces ------------------------------------------------------------------

@@ -141,7 +141,8 @@ class FaceChoice:
     labels_count : the count the LABELS rule gave
     relaxed : whether the mesh chosen is that count's decimation relaxed
     bounded_faces, bounded_share : what the error-bounded collapse reached (faces, share of corner
-      labels placed, faces flat), when it was tried; None when not
+      labels placed beside a seam id, faces flat), when it was tried; None when not
+    bounded_gave_up : whether it stopped early, unable to reach :data:`BOUNDED_SHARE`
     """
 
     faces: int
@@ -151,6 +152,7 @@ class FaceChoice:
     relaxed: bool = False
     bounded_faces: int | None = None
     bounded_share: float | None = None
+    bounded_gave_up: bool = False
 
     def describe(self) -> str:
         """What the count is, for fab's summary."""
@@ -352,7 +354,8 @@ class _Candidates:
             # a fabricated face prints a seam id or two besides its corners: faces collapsed only
             # until they hold their corners alone came out of fab with 91 % of their vertex labels
             b = bounded_collapse(start, self.reference, BOUND_SHARE * SHAPE_AIM / 100.0 * extent / factor,
-                                 lambda tri, ids, edges: _kept_with_seam(tri * factor, ids, cfg, edges), KEPT_SHARE)
+                                 lambda tri, ids, edges: _kept_with_seam(tri * factor, ids, cfg, edges), KEPT_SHARE,
+                                 give_up=BOUNDED_SHARE)
             mm = _mm(b.mesh, self.profile)
             # judged again as numbered in the result
             share = float(_kept_with_seam(mm.vertices[mm.faces], mm.faces, cfg, len(mm.edges)).sum()) / (3 * mm.n_faces)
@@ -454,7 +457,8 @@ def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoic
     if choice is None or choice.rule != BOUNDED:
         plain = _nearer(cand, chosen, n)
         choice = plain if choice is None else replace(plain, bounded_faces=choice.bounded_faces,
-                                                      bounded_share=choice.bounded_share, tried=cand.steps)
+                                                      bounded_share=choice.bounded_share,
+                                                      bounded_gave_up=choice.bounded_gave_up, tried=cand.steps)
     if progress is not None:
         progress(Progress(cand.steps, cand.steps, 0.0))
     return choice, cand
@@ -474,7 +478,7 @@ def _bounded(cand: _Candidates, chosen: int) -> FaceChoice | None:
     simp, b = got
     rule = BOUNDED if b.share >= BOUNDED_SHARE else LABELS
     return FaceChoice(simp.mesh.n_faces if rule == BOUNDED else chosen, cand.steps, rule, chosen,
-                      bounded_faces=simp.mesh.n_faces, bounded_share=b.share)
+                      bounded_faces=simp.mesh.n_faces, bounded_share=b.share, bounded_gave_up=b.gave_up)
 
 
 def _nearer(cand: _Candidates, chosen: int, top: int) -> FaceChoice:
@@ -627,9 +631,12 @@ def shape_note(profile: Profile, simplified: Simplified | None) -> list[str]:
     c = simplified.choice
     if c.bounded_faces is not None and c.bounded_share is not None:
         # the trade-off the third rule found, so the choice between shape and labels is the reader's
-        out.append(f"collapsing only where faces lack label room keeps the shape within {SHAPE_AIM:g} % with "
-                   f"{c.bounded_faces} faces, but only {100 * c.bounded_share:.0f} % of their corner labels have "
-                   f"room beside a seam id (auto takes that from {100 * BOUNDED_SHARE:g} %)")
+        when = (f"it stopped at {c.bounded_faces} faces, where faces no change could help already lacked "
+                f"more than {100 * (1 - BOUNDED_SHARE):g} % of the corners" if c.bounded_gave_up else
+                f"with {c.bounded_faces} faces")
+        out.append(f"collapsing only where faces lack label room keeps the shape within {SHAPE_AIM:g} % ({when}), "
+                   f"but only {100 * c.bounded_share:.0f} % of their corner labels have room beside a seam id "
+                   f"(auto takes that from {100 * BOUNDED_SHARE:g} %)")
     return out
 
 
