@@ -157,6 +157,13 @@ def _start_mesh(cand, chosen: int, faces: int):
     return simplify(source, faces, cand.reference, attempts=ATTEMPTS[4:5]).mesh
 
 
+def _rule(summary: str) -> str:
+    """Which rule of auto chose, from fab's summary line ('-' for a count)."""
+    line = next((ln for ln in summary.splitlines() if "model.faces auto:" in ln), "")
+    return ("bounded collapse" if "collapsed where" in line else "relaxed/nearest" if "nearest" in line
+            else "shape" if "fewest faces keeping" in line else "labels" if line else "-")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("meshes", nargs="*")
@@ -176,17 +183,18 @@ def main() -> None:
         return
     print(f"profile {args.profile}, model.height={args.height}, --faces {args.faces}")
     print("| mesh | faces | shape error max / mean (% of height) | vertex labels kept | seam ids kept "
-          "| templates | EPM islands | sheets | whole fab s | check |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "| templates | EPM islands | sheets | whole fab s (CPU s, load) | auto rule | check |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for name in args.meshes or MESHES:
         path = Path(name) if Path(name).exists() else DATA / name
         with tempfile.TemporaryDirectory() as out:
             log = io.StringIO()
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             with contextlib.redirect_stdout(log):
                 rc = cli_main(["fab", str(path), "--profile", args.profile, "-o", out, "--faces", args.faces,
                                "--set", f"model.height={args.height}"])
-            seconds = time.perf_counter() - t0
+            seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
+            load = os.getloadavg()[0]
             if rc != 0:
                 print(f"| {path.stem} | fab failed (exit {rc}) | | | | | | | {seconds:.1f} | |")
                 continue
@@ -204,8 +212,8 @@ def main() -> None:
         s_kept = 1 - len(dropped["edge"]) / copies if copies else 1.0
         print(f"| {path.stem} | {s['original_faces']} -> {faces} | {e['max_percent']:.2f} / {e['mean_percent']:.2f} "
               f"({e['max_mm']:.1f} / {e['mean_mm']:.2f} mm) | {100 * v_kept:.1f} % | {100 * s_kept:.1f} % "
-              f"| {len(data['templates'])} | {epm} | {len(data['sheets'])} | {seconds:.1f} | "
-              f"{'OK' if check == 0 else 'FAIL'} |", flush=True)
+              f"| {len(data['templates'])} | {epm} | {len(data['sheets'])} | {seconds:.1f} ({cpu:.1f}, {load:.1f}) "
+              f"| {_rule(log.getvalue())} | {'OK' if check == 0 else 'FAIL'} |", flush=True)
 
 
 if __name__ == "__main__":

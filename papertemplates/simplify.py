@@ -1019,16 +1019,28 @@ def _closest_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray
     d5, d6 = d1 - ab_ac, d2 - ac_ac                 # (p - c) . ab, (p - c) . ac
     vc, vb, va = d1 * d4 - d3 * d2, d5 * d2 - d1 * d6, d3 * d6 - d5 * d4
     with np.errstate(invalid="ignore", divide="ignore"):
+        # a region's parameters are only taken where its test holds, where their divisor is not 0
+        # (but on a degenerate triangle, where the last step makes them finite)
         denom = va + vb + vc
-        s_in, t_in = vb / denom, vc / denom
-        s_ab = d1 / (d1 - d3)
-        t_ac = d2 / (d2 - d6)
-        w_bc = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-    conds = [(d1 <= 0) & (d2 <= 0), (d3 >= 0) & (d4 <= d3), (vc <= 0) & (d1 >= 0) & (d3 <= 0),
-             (d6 >= 0) & (d5 <= d6), (vb <= 0) & (d2 >= 0) & (d6 <= 0),
-             (va <= 0) & (d4 >= d3) & (d5 >= d6)]
-    s = np.nan_to_num(np.select(conds, [0.0, 1.0, s_ab, 0.0, 0.0, 1.0 - w_bc], s_in))
-    t = np.nan_to_num(np.select(conds, [0.0, 0.0, 0.0, 1.0, t_ac, w_bc], t_in))
+        s = vb / denom
+        t = vc / denom
+        e1, e2 = d4 - d3, d5 - d6
+        w_bc = e1 / (e1 + e2)
+        # the regions in reverse order of Ericson's tests, so that the first that holds wins
+        bc = (va <= 0) & (e1 >= 0) & (e2 >= 0)
+        s, t = np.where(bc, 1.0 - w_bc, s), np.where(bc, w_bc, t)
+        ac = (vb <= 0) & (d2 >= 0) & (d6 <= 0)
+        s, t = np.where(ac, 0.0, s), np.where(ac, d2 / (d2 - d6), t)
+        cc = (d6 >= 0) & (d5 <= d6)
+        s, t = np.where(cc, 0.0, s), np.where(cc, 1.0, t)
+        ab = (vc <= 0) & (d1 >= 0) & (d3 <= 0)
+        s, t = np.where(ab, d1 / (d1 - d3), s), np.where(ab, 0.0, t)
+        bb = (d3 >= 0) & (d4 <= d3)
+        s, t = np.where(bb, 1.0, s), np.where(bb, 0.0, t)
+        aa = (d1 <= 0) & (d2 <= 0)
+        s, t = np.where(aa, 0.0, s), np.where(aa, 0.0, t)
+    finite = np.isfinite(s) & np.isfinite(t)
+    s, t = np.where(finite, s, 0.0), np.where(finite, t, 0.0)
     dx, dy, dz = apx - s * abx - t * acx, apy - s * aby - t * acy, apz - s * abz - t * acz
     return np.sqrt(dx * dx + dy * dy + dz * dz)
 

@@ -48,9 +48,9 @@ def _simplified(tmp_path: Path, name: str, faces: int) -> Path:
 #: or three seam sides may hold one id alone but not all of them.
 #: The "auto" cases are the issue's: ``model.faces: auto`` at 200 mm (holes closed, simplified as
 #: ``fab --faces auto`` does), every seam id on both sides, at least 95 % of the vertex labels. The
-#: 69k bunny (450 faces) keeps 95.9-96.1 % with fab's optimizer (benchmarks/bench_simplify.py) but
-#: about 94 % with the 10 optimizer steps the tests run (more templates, so more seam ids in faces):
-#: 0.94 here.
+#: 69k bunny (auto's error-bounded collapse: 662 faces, 0.90 % of its height off) keeps 95.7 % with
+#: fab's optimizer (benchmarks/bench_simplify.py) but less with the 10 optimizer steps the tests run
+#: (more templates, so more seam ids in faces): 0.94 here.
 CASES = {
     "sphere": ("sphere56.obj", "150mm", None, 1.0, 0),
     "bunny-mc1908": ("bunny-mc1908.obj", "300mm", None, 0.62, 40),
