@@ -6,6 +6,10 @@ that step: quadric edge collapse by fast-simplification (the decimator trimesh's
 ``simplify_quadric_decimation`` uses), which removes edges where the surface is
 flattest first, so features and the silhouette go last.
 
+:func:`bounded_collapse` goes further where labels need room: from a faithful decimation it
+collapses, flips or moves only where faces lack room for their labels, each change kept only
+while the shape stays within a bound of the original (``model.faces: auto``'s third rule).
+
 :func:`close_holes` closes the holes small enough to be a scanner's gaps (``fab`` does so
 before simplifying: a paper model is glued shut, and a hole's rim makes thin faces).
 

@@ -19,6 +19,12 @@ When that count leaves the shape more than :data:`SHAPE_AIM` % off at its larges
 faces, the surface kept within a budget) and ranks them again by the same share: of the counts
 that hold it, relaxed or not, the fewest within the aim are taken, else the nearest the original.
 
+Before that, when the first rule's count is more than :data:`SHAPE_AIM` % off, a third rule
+(:func:`_bounded`) collapses a faithful decimation only where its faces lack label room, within
+:data:`BOUND_SHARE` of the aim (:func:`papertemplates.simplify.bounded_collapse`), and takes the
+result when :data:`BOUNDED_SHARE` of its corners have room beside a seam id; otherwise the note
+(:func:`shape_note`) says what it reached.
+
 Whether every label then fits depends on the unfolding (a face may print a seam id or
 two besides its corners, a tab may be too short for its id): ``fab`` counts what it
 dropped, and :func:`advice` says which model size would give every face room.
@@ -571,6 +577,7 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
     # a paper model is glued shut: a scanner's holes are closed first, so their rims make no slivers
     holes = close_holes(mesh)
     closed = holes.mesh
+    simp: Simplification | None
     if want == "auto":
         choice, cand = choose_faces(closed, profile, progress)
         if choice.rule == BOUNDED and cand.bounded is not None:
