@@ -148,3 +148,28 @@ def test_bounded_collapse_refuses_what_would_leave_the_bound():
     out = bounded_collapse(octa, ref, 0.01, lambda tri, ids, edges: np.zeros(len(tri), np.int64), 0.98)
     assert out.collapses == 0 and out.mesh.n_faces == 8
     assert np.allclose(np.sort(out.mesh.vertices, axis=0), np.sort(v, axis=0), atol=0.01)
+
+
+def test_bounded_collapse_leaves_an_open_rim_where_it_is():
+    """An open bowl (an icosphere with its bottom cut off): the rim's vertices are locked, so the
+    collapse works inside and the rim comes back vertex for vertex; still one hole, manifold."""
+    trimesh = pytest.importorskip("trimesh")
+    ball = trimesh.creation.icosphere(subdivisions=2)
+    keep = ball.triangles_center[:, 2] > -0.4
+    bowl = mesh_from_arrays(ball.vertices, ball.faces[keep], name="bowl")
+    before = topology(bowl.faces, len(bowl.vertices))
+    assert before.manifold and before.boundary_loops == 1
+    ref = Reference.of(bowl, samples=5000)
+    # every face "lacks room": the collapse goes as far as the bound lets it
+    out = bounded_collapse(bowl, ref, 0.03, lambda tri, ids, edges: np.zeros(len(tri), np.int64), 0.98)
+    after = topology(out.mesh.faces, len(out.mesh.vertices))
+    assert after == before and out.collapses > 0 and out.mesh.n_faces < bowl.n_faces
+    from papertemplates.simplify import border_loops
+
+    rim = bowl.vertices[border_loops(bowl.faces, len(bowl.vertices))[0]]
+    rim_after = out.mesh.vertices[border_loops(out.mesh.faces, len(out.mesh.vertices))[0]]
+    assert len(rim_after) == len(rim)
+    assert np.array_equal(np.unique(rim_after.round(12), axis=0), np.unique(rim.round(12), axis=0))
+    # and within the bound, measured independently
+    worst = max(_exact_distances(bowl, out.mesh, 20_000, 3).max(), _exact_distances(out.mesh, bowl, 20_000, 4).max())
+    assert worst <= 0.03 + 1e-9, worst

@@ -48,6 +48,7 @@ from ..simplify import (
     Reference,
     ShapeError,
     Simplification,
+    _acceptable,
     bounded_collapse,
     close_holes,
     relax,
@@ -362,11 +363,14 @@ class _Candidates:
             b = bounded_collapse(start, self.reference, BOUND_SHARE * SHAPE_AIM / 100.0 * extent / factor,
                                  lambda tri, ids, edges: _kept_with_seam(tri * factor, ids, cfg, edges), KEPT_SHARE,
                                  give_up=BOUNDED_SHARE)
+            got = topology(b.mesh.faces, len(b.mesh.vertices))
+            if not _acceptable(got, topology(self.mesh.faces, len(self.mesh.vertices))):
+                return None                            # the link condition holds on a manifold input only
             mm = _mm(b.mesh, self.profile)
             # judged again as numbered in the result
             share = float(_kept_with_seam(mm.vertices[mm.faces], mm.faces, cfg, len(mm.edges)).sum()) / (3 * mm.n_faces)
-            simp = Simplification(b.mesh, self.mesh.n_faces, b.mesh.n_faces,
-                                  topology(b.mesh.faces, len(b.mesh.vertices)), ATTEMPTS[4][0], self.rank(b.mesh))
+            simp = Simplification(b.mesh, self.mesh.n_faces, b.mesh.n_faces, got, ATTEMPTS[4][0],
+                                  self.rank(b.mesh))
             self.bounded = (simp, replace(b, share=share))
         return self.bounded
 
