@@ -979,8 +979,8 @@ def obj_bytes(mesh: Mesh, comment: str = "") -> bytes:
 
 # --- error-bounded collapse -------------------------------------------------------
 
-#: :func:`bounded_collapse`: points per face edge of the barycentric grid measured on each new face
-#: against the original (4: 15 points a face)
+#: :func:`bounded_collapse`: steps a side of the barycentric grid measured on each new face against
+#: the original (6: 28 points a face)
 _GRID = 6
 #: and faces whose grid comes within FINE_SHARE of the bound again on a grid of this many steps (the
 #: dinosaur's faces passed 0.9 % by 0.08 % between the points of the 6-step grid)
