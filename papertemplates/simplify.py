@@ -6,6 +6,10 @@ that step: quadric edge collapse by fast-simplification (the decimator trimesh's
 ``simplify_quadric_decimation`` uses), which removes edges where the surface is
 flattest first, so features and the silhouette go last.
 
+:func:`bounded_collapse` goes further where labels need room: from a faithful decimation it
+collapses, flips or moves only where faces lack room for their labels, each change kept only
+while the shape stays within a bound of the original (``model.faces: auto``'s third rule).
+
 :func:`close_holes` closes the holes small enough to be a scanner's gaps (``fab`` does so
 before simplifying: a paper model is glued shut, and a hole's rim makes thin faces).
 
@@ -971,3 +975,499 @@ def obj_bytes(mesh: Mesh, comment: str = "") -> bytes:
     lines += [f"v {x!r} {y!r} {z!r}" for x, y, z in mesh.vertices.tolist()]
     lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in mesh.faces.tolist()]
     return ("\n".join(lines) + "\n").encode("ascii")
+
+
+# --- error-bounded collapse -------------------------------------------------------
+
+#: :func:`bounded_collapse`: steps a side of the barycentric grid measured on each new face against
+#: the original (6: 28 points a face)
+_GRID = 6
+#: and faces whose grid comes within FINE_SHARE of the bound again on a grid of this many steps (the
+#: dinosaur's faces passed 0.9 % by 0.08 % between the points of the 6-step grid)
+_FINE_GRID = 14
+FINE_SHARE = 0.7
+#: a collapse may leave no new face with a smallest angle under this (radians, about 11 degrees)
+#: unless the faces it replaces already had one that small
+NEEDLE_ANGLE = 0.2
+#: a collapse or flip may turn no face's normal by more than this (cosine: 60 degrees)
+TURN_COS = 0.5
+#: a vertex move is tried in this many directions over its tangent plane, by these shares of the
+#: longest side of its faces, and made when the smallest incircle of its faces grows by this factor
+_MOVE_DIRECTIONS = 8
+_MOVE_STEPS = np.array([0.08, 0.16, 0.3])
+MOVE_GAIN = 1.02
+
+
+def _grid_bary(n: int) -> np.ndarray:
+    """Barycentric points (k, 3) of a triangle: the grid of `n` steps a side, corners included
+    (a moved vertex is where a face strays furthest as often as not)."""
+    pts = [(i, j, n - i - j) for i in range(n + 1) for j in range(n + 1 - i)]
+    return np.array(pts, dtype=np.float64) / n
+
+
+def _closest_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Distance (...) from points `p` to triangles (`a`, `b`, `c`), all (..., 3) and broadcast
+    together (Ericson's closest-point regions; coordinates taken apart, as sums over an axis of
+    three cost more than the arithmetic)."""
+    px, py, pz = p[..., 0], p[..., 1], p[..., 2]
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    abx, aby, abz = b[..., 0] - ax, b[..., 1] - ay, b[..., 2] - az
+    acx, acy, acz = c[..., 0] - ax, c[..., 1] - ay, c[..., 2] - az
+    apx, apy, apz = px - ax, py - ay, pz - az
+    d1 = apx * abx + apy * aby + apz * abz
+    d2 = apx * acx + apy * acy + apz * acz
+    ab_ab = abx * abx + aby * aby + abz * abz
+    ab_ac = abx * acx + aby * acy + abz * acz
+    ac_ac = acx * acx + acy * acy + acz * acz
+    d3, d4 = d1 - ab_ab, d2 - ab_ac                 # (p - b) . ab, (p - b) . ac
+    d5, d6 = d1 - ab_ac, d2 - ac_ac                 # (p - c) . ab, (p - c) . ac
+    vc, vb, va = d1 * d4 - d3 * d2, d5 * d2 - d1 * d6, d3 * d6 - d5 * d4
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # a region's parameters are only taken where its test holds, where their divisor is not 0
+        # (but on a degenerate triangle, where the last step makes them finite)
+        denom = va + vb + vc
+        s = vb / denom
+        t = vc / denom
+        e1, e2 = d4 - d3, d5 - d6
+        w_bc = e1 / (e1 + e2)
+        # the regions in reverse order of Ericson's tests, so that the first that holds wins
+        bc = (va <= 0) & (e1 >= 0) & (e2 >= 0)
+        s, t = np.where(bc, 1.0 - w_bc, s), np.where(bc, w_bc, t)
+        ac = (vb <= 0) & (d2 >= 0) & (d6 <= 0)
+        s, t = np.where(ac, 0.0, s), np.where(ac, d2 / (d2 - d6), t)
+        cc = (d6 >= 0) & (d5 <= d6)
+        s, t = np.where(cc, 0.0, s), np.where(cc, 1.0, t)
+        ab = (vc <= 0) & (d1 >= 0) & (d3 <= 0)
+        s, t = np.where(ab, d1 / (d1 - d3), s), np.where(ab, 0.0, t)
+        bb = (d3 >= 0) & (d4 <= d3)
+        s, t = np.where(bb, 1.0, s), np.where(bb, 0.0, t)
+        aa = (d1 <= 0) & (d2 <= 0)
+        s, t = np.where(aa, 0.0, s), np.where(aa, 0.0, t)
+    finite = np.isfinite(s) & np.isfinite(t)
+    s, t = np.where(finite, s, 0.0), np.where(finite, t, 0.0)
+    dx, dy, dz = apx - s * abx - t * acx, apy - s * aby - t * acy, apz - s * abz - t * acz
+    return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+def point_triangle_distance(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """Distance (p, t) from each of `points` (p, 3) to each triangle of `tri` (t, 3, 3)."""
+    return _closest_distance(points[:, None, :], tri[None, :, 0], tri[None, :, 1], tri[None, :, 2])
+
+
+def _distance_to(reference: Reference, points: np.ndarray, k: int = 4) -> np.ndarray:
+    """Distance (p,) from `points` (p, 3) to the original surface: to the nearest of the faces of
+    their `k` nearest dense samples (never less than the true distance)."""
+    tree: Any = reference.tree
+    k = min(k, tree.n)
+    _, idx = tree.query(points, k=k)
+    tri = reference.triangles[reference.dense_face[np.asarray(idx).reshape(len(points), k)]]   # (p, k, 3, 3)
+    return _closest_distance(points[:, None, :], tri[:, :, 0], tri[:, :, 1], tri[:, :, 2]).min(axis=1)
+
+
+@dataclass(frozen=True, eq=False)
+class BoundedCollapse:
+    """What :func:`bounded_collapse` made.
+
+    mesh : the result (the input's topology)
+    start_faces : faces of the mesh it started from
+    collapses, flips, moves : edges collapsed and flipped, vertices moved
+    share : share of the corner labels `kept` says the result's faces place
+    bound : the largest distance allowed (mesh units)
+    tracked : the largest distance of the original's pieces from the result at the end (mesh
+      units; an upper bound for every point of the original)
+    cpu_seconds : processor time the collapse took (this process)
+    gave_up : whether it stopped at `give_up` (see :func:`bounded_collapse`)
+    """
+
+    mesh: Mesh
+    start_faces: int
+    collapses: int
+    flips: int
+    moves: int
+    share: float
+    bound: float
+    tracked: float
+    cpu_seconds: float = 0.0
+    gave_up: bool = False
+
+
+class _Collapser:
+    """A closed (or bordered, border locked) manifold mesh changed one edge at a time, with every
+    point of the original kept assigned to a face whose distance bounds its distance to the surface."""
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, reference: Reference, bound: float):
+        self.v = np.array(vertices, dtype=np.float64)
+        self.f = np.array(faces, dtype=np.int64)
+        self.alive = np.ones(len(self.f), bool)
+        self.ref, self.bound = reference, bound
+        self.faces_of: list[set[int]] = [set() for _ in range(len(self.v))]
+        for fi, tri in enumerate(self.f.tolist()):
+            for x in tri:
+                self.faces_of[x].add(fi)
+        loops = border_loops(self.f, len(self.v)) or []
+        self.locked = np.zeros(len(self.v), bool)
+        for loop in loops:
+            self.locked[loop] = True
+        self.quadric = self._quadrics()
+        self.grid = _grid_bary(_GRID)
+        self.fine = _grid_bary(_FINE_GRID)
+        self.coarse = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [1 / 3, 1 / 3, 1 / 3]])
+        self._assign()
+        self.collapses = self.flips = self.moves = 0
+        self.dirty = np.ones(len(self.f), bool)            # faces changed since their labels were judged
+        self.refused = np.zeros(len(self.f), bool)         # faces all of whose changes were refused
+
+    def _quadrics(self) -> np.ndarray:
+        """(v, 4, 4) plane quadrics, area-weighted, of each vertex's faces."""
+        tri = self.v[self.f]
+        n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        area = np.linalg.norm(n, axis=1)
+        unit = np.divide(n, area[:, None], out=np.zeros_like(n), where=area[:, None] > 0)
+        plane = np.c_[unit, -np.einsum("ij,ij->i", unit, tri[:, 0])]
+        q = 0.5 * area[:, None, None] * plane[:, :, None] * plane[:, None, :]
+        out = np.zeros((len(self.v), 4, 4))
+        for k in range(3):
+            np.add.at(out, self.f[:, k], q)
+        return out
+
+    def _assign(self) -> None:
+        """Each piece of the original (:func:`_pieces`) to the face nearest its centre (among the
+        faces of its 4 nearest face points), and its distance from that face."""
+        from scipy.spatial import cKDTree
+
+        self.pieces = _pieces(self.ref.triangles, 2.0 * self.bound)
+        centre = self.pieces.mean(axis=1)
+        tri = self.v[self.f]
+        grid = np.einsum("bk,fkd->fbd", _BARY, tri).reshape(-1, 3)
+        owner = np.repeat(np.arange(len(self.f)), len(_BARY))
+        _, idx = cKDTree(grid).query(centre, k=4)
+        cand = owner[idx]                                                    # (e, 4)
+        d = np.stack([self._piece_distance(self.pieces, tri[cand[:, j]]) for j in range(4)], axis=1)
+        j = d.argmin(axis=1)
+        face = cand[np.arange(len(centre)), j]
+        self.dist = d[np.arange(len(centre)), j]
+        order = np.argsort(face, kind="stable")
+        cuts = np.searchsorted(face[order], np.arange(len(self.f) + 1))
+        self.members = [order[cuts[i]:cuts[i + 1]] for i in range(len(self.f))]
+
+    @staticmethod
+    def _piece_distance(pieces: np.ndarray, tri: np.ndarray) -> np.ndarray:
+        """Largest distance (e,) of the corners of `pieces` (e, 3, 3) from triangles `tri` (e, 3, 3),
+        pair by pair: the distance to one triangle is convex, so no point of a piece is further."""
+        return _closest_distance(pieces, tri[:, None, 0], tri[:, None, 1], tri[:, None, 2]).max(axis=1)
+
+    def neighbours(self, x: int) -> set[int]:
+        return {int(y) for fi in self.faces_of[x] for y in self.f[fi]} - {x}
+
+    def _surface_ok(self, tri: np.ndarray) -> bool:
+        """Whether the points of new faces `tri` (k, 3, 3) lie within the bound of the original."""
+        # the corners and the middle first: most changes refused are refused on those alone
+        pts = np.einsum("bk,fkd->fbd", self.coarse, tri).reshape(-1, 3)
+        if _distance_to(self.ref, pts).max() > self.bound:
+            return False
+        pts = np.einsum("bk,fkd->fbd", self.grid, tri)
+        d = _distance_to(self.ref, pts.reshape(-1, 3)).reshape(len(tri), -1).max(axis=1)
+        if d.max() > self.bound:
+            return False
+        # a face near the bound on its grid may pass it between the grid's points: a finer grid there
+        near = d > FINE_SHARE * self.bound
+        if near.any():
+            pts = np.einsum("bk,fkd->fbd", self.fine, tri[near]).reshape(-1, 3)
+            return bool(_distance_to(self.ref, pts).max() <= self.bound)
+        return True
+
+    def _reassign(self, ring: list[int], new_faces: list[int], tri: np.ndarray):
+        """The pieces of the original on faces `ring` measured against triangles `tri` (k, 3, 3) of
+        `new_faces` (each piece's distance from a face: its corners' largest): (pieces, their new
+        face, distance), or None when one lies further than the bound."""
+        pts = np.concatenate([self.members[fi] for fi in ring]) if ring else np.zeros(0, np.int64)
+        if not len(pts):
+            return pts, pts, np.zeros(0)
+        corners = self.pieces[pts]                                       # (e, 3, 3)
+        d = point_triangle_distance(corners.reshape(-1, 3), tri).reshape(len(pts), 3, len(tri)).max(axis=1)
+        j = d.argmin(axis=1)
+        best = d[np.arange(len(pts)), j]
+        # a piece the start already judged further (it straddles two faces) may not grow further
+        if (best > np.maximum(self.bound, self.dist[pts])).any():
+            return None
+        return pts, np.asarray(new_faces)[j], best
+
+    def _commit_members(self, ring: list[int], got) -> None:
+        pts, face, dist = got
+        for fi in ring:
+            self.members[fi] = np.zeros(0, np.int64)
+        if len(pts):
+            self.dist[pts] = dist
+            order = np.argsort(face, kind="stable")
+            fs, starts = np.unique(face[order], return_index=True)
+            for fi, part in zip(fs.tolist(), np.split(pts[order], starts[1:])):
+                self.members[fi] = part
+
+    def _positions(self, a: int, b: int) -> list[np.ndarray]:
+        """Where the kept vertex may go, lowest quadric cost first: the quadric's optimum (when
+        well posed), the ends, the midpoint."""
+        q = self.quadric[a] + self.quadric[b]
+        cands = [self.v[a], self.v[b], 0.5 * (self.v[a] + self.v[b])]
+        m = q[:3, :3]
+        if np.linalg.cond(m) < 1e8:
+            opt = np.linalg.solve(m, -q[:3, 3])
+            # the optimum of a nearly flat ring can lie far off the edge: only near it
+            if np.linalg.norm(opt - cands[2]) <= np.linalg.norm(self.v[a] - self.v[b]):
+                cands.append(opt)
+        cost = [float(np.r_[p, 1.0] @ q @ np.r_[p, 1.0]) for p in cands]
+        return [cands[i] for i in np.argsort(cost, kind="stable")]
+
+    def collapse(self, a: int, b: int, tries: int = 2) -> bool:
+        """Join b onto a (a moves to the best admissible position); False when none is admissible."""
+        if self.locked[a] or self.locked[b]:
+            return False
+        gone = self.faces_of[a] & self.faces_of[b]
+        if len(gone) != 2:
+            return False
+        apex = {int(x) for fi in gone for x in self.f[fi]} - {a, b}
+        if self.neighbours(a) & self.neighbours(b) != apex or len(self.faces_of[a] | self.faces_of[b]) <= 4:
+            return False                               # link condition: the collapse would pinch
+        changed = sorted((self.faces_of[a] | self.faces_of[b]) - gone)
+        ring = sorted(self.faces_of[a] | self.faces_of[b])
+        new_f = self.f[changed].copy()
+        new_f[new_f == b] = a
+        old_tri = self.v[self.f[changed]]
+        old_n = _unit_normals(old_tri)
+        old_min = float(_min_angles(self.v[self.f[ring]]).min())
+        for p in self._positions(a, b)[:tries]:
+            tri = self.v[new_f]
+            tri[new_f == a] = p
+            n = _unit_normals(tri)
+            if (np.einsum("ij,ij->i", n, old_n) < TURN_COS).any():
+                continue
+            if float(_min_angles(tri).min()) < min(old_min, NEEDLE_ANGLE):
+                continue
+            if not self._surface_ok(tri):
+                continue
+            got = self._reassign(ring, changed, tri)
+            if got is None:
+                continue
+            self.v[a] = p
+            for fi, row in zip(changed, new_f):
+                self.f[fi] = row
+            for fi in gone:
+                self.alive[fi] = False
+                for x in self.f[fi]:
+                    self.faces_of[int(x)].discard(fi)
+            self.faces_of[a] = set(changed)
+            self.faces_of[b] = set()
+            self.quadric[a] += self.quadric[b]
+            self._commit_members(ring, got)
+            self.dirty[changed] = True
+            self.collapses += 1
+            return True
+        return False
+
+    def flip(self, a: int, b: int, better) -> bool:
+        """Flip edge a-b when `better`(old (2, 3, 3), new (2, 3, 3)) says so and the bound holds."""
+        if self.locked[a] and self.locked[b]:
+            return False
+        pair = sorted(self.faces_of[a] & self.faces_of[b])
+        if len(pair) != 2:
+            return False
+        f1, f2 = pair
+        r1 = self.f[f1].tolist()
+        k = r1.index(a)
+        if r1[(k + 1) % 3] != b:
+            f1, f2 = f2, f1
+            r1 = self.f[f1].tolist()
+            k = r1.index(a)
+        c = r1[(k + 2) % 3]
+        d = [x for x in self.f[f2].tolist() if x not in (a, b)][0]
+        if c == d or d in self.neighbours(c):
+            return False
+        new = np.array([[a, d, c], [d, b, c]])
+        old_tri, tri = self.v[self.f[[f1, f2]]], self.v[new]
+        if not better(old_tri, tri):
+            return False
+        on = _unit_normals(old_tri)
+        nn = _unit_normals(tri)
+        if np.minimum.reduce([float(x @ y) for x in on for y in nn]) < TURN_COS:
+            return False
+        if not self._surface_ok(tri):
+            return False
+        got = self._reassign([f1, f2], [f1, f2], tri)
+        if got is None:
+            return False
+        self.f[f1], self.f[f2] = new[0], new[1]
+        self.faces_of[a].discard(f2)
+        self.faces_of[b].discard(f1)
+        self.faces_of[c].add(f2)
+        self.faces_of[d].add(f1)
+        self._commit_members([f1, f2], got)
+        self.dirty[[f1, f2]] = True
+        self.flips += 1
+        return True
+
+    def move(self, x: int, tries: int = 3) -> bool:
+        """Move vertex `x` over the surface where the smallest incircle of its faces grows most
+        (by :data:`MOVE_GAIN` at least), its height over the original kept (as :func:`relax`
+        keeps it); False when no such position keeps the bound."""
+        if self.locked[x]:
+            return False
+        ring = sorted(self.faces_of[x])
+        rows = self.f[ring]
+        tri = self.v[rows]
+        here = float(_inradius(tri).min())
+        normal = _unit_normals(tri).sum(axis=0)
+        ln = float(np.linalg.norm(normal))
+        if ln == 0:
+            return False
+        normal /= ln
+        u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+        u /= np.linalg.norm(u)
+        w = np.cross(normal, u)
+        reach = float(np.linalg.norm(tri - self.v[x], axis=2).max())
+        ang = np.linspace(0.0, 2.0 * np.pi, _MOVE_DIRECTIONS, endpoint=False)
+        steps = np.outer(_MOVE_STEPS * reach, np.ones(len(ang))).reshape(-1)
+        ang = np.tile(ang, len(_MOVE_STEPS))
+        cand = self.v[x] + steps[:, None] * (np.cos(ang)[:, None] * u + np.sin(ang)[:, None] * w)
+        near, _ = _nearest_on(self.ref, np.r_[self.v[x:x + 1], cand], k=4)
+        height = float((self.v[x] - near[0]) @ normal)
+        cand = near[1:] + height * normal
+        trial = np.broadcast_to(tri, (len(cand), *tri.shape)).copy()     # (c, r, 3, 3)
+        at = rows == x
+        trial[:, at] = cand[:, None, :]
+        gain = _inradius(trial.reshape(-1, 3, 3)).reshape(len(cand), len(ring)).min(axis=1)
+        old_n = _unit_normals(tri)
+        for i in np.argsort(-gain, kind="stable")[:tries].tolist():
+            if gain[i] <= MOVE_GAIN * here:
+                break
+            t = trial[i]
+            if (np.einsum("ij,ij->i", _unit_normals(t), old_n) < TURN_COS).any():
+                continue
+            if float(_min_angles(t).min()) < min(float(_min_angles(tri).min()), NEEDLE_ANGLE):
+                continue
+            if not self._surface_ok(t):
+                continue
+            got = self._reassign(ring, ring, t)
+            if got is None:
+                continue
+            self.v[x] = cand[i]
+            self._commit_members(ring, got)
+            self.dirty[ring] = True
+            self.moves += 1
+            return True
+        return False
+
+    def mesh(self, name: str) -> tuple[Mesh, np.ndarray]:
+        """The current mesh (compacted) and the id (k,) of each of its faces here."""
+        ids = np.nonzero(self.alive)[0]
+        v, f = _compact(self.v, self.f[ids])
+        return mesh_from_arrays(v, f, name=name), ids
+
+
+def _pieces(tri: np.ndarray, length: float) -> np.ndarray:
+    """Triangles `tri` (t, 3, 3) cut in four (at their sides' middles) until no side is longer than
+    `length`: (e, 3, 3). A piece is judged against one face of the result, so a large piece (a
+    closed hole's fill) straddling two would be judged too far."""
+    out = []
+    todo = tri
+    for _ in range(8):
+        side = np.linalg.norm(np.roll(todo, -1, axis=1) - todo, axis=2).max(axis=1)
+        big = side > length
+        out.append(todo[~big])
+        todo = todo[big]
+        if not len(todo):
+            break
+        a, b, c = todo[:, 0], todo[:, 1], todo[:, 2]
+        ab, bc, ca = 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)
+        todo = np.concatenate([np.stack(t, axis=1) for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
+    out.append(todo)
+    return np.concatenate(out)
+
+
+def _inradius(tri: np.ndarray) -> np.ndarray:
+    """Incircle radius (k,) of triangles (k, 3, 3)."""
+    side = np.linalg.norm(tri - np.roll(tri, -1, axis=1), axis=2)
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    per = side.sum(axis=1)
+    return np.divide(2.0 * area, per, out=np.zeros_like(per), where=per > 0)
+
+
+def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, target: float,
+                     rounds: int = 60, moves: bool = True, give_up: float | None = None) -> BoundedCollapse:
+    """`start` with edges collapsed and flipped where its faces lack room for their corner labels,
+    each change accepted only while the shape stays within `bound` (mesh units) of the original.
+
+    kept : callable(tri (k, 3, 3) mesh units, vertex ids (k, 3), edges of the mesh now) -> (k,) int,
+      the corner labels (0-3) each triangle places
+    target : the share of corner labels to reach; the changes stop there or when none is admissible
+    give_up : stop too once the faces no change could help (all refused, nothing near them changed
+      since) lack more than 1 - `give_up` of all corners: the share can no longer reach `give_up`
+      unless a later change near them frees them (None: never)
+    reference : :meth:`Reference.of` the original: each of its faces (cut into pieces of sides at most
+      twice the bound) is tracked on a face of the result, and a change re-measures the pieces of
+      the faces it replaces against the faces it makes (the distance of a piece's corners from one
+      face bounds the distance of every point of the piece from the surface); the new faces' own
+      grid points (corners included) are measured against the original
+
+    Each round judges the faces changed since the last, then goes through the faces lacking a
+    label, smallest incircle first: the shortest of its sides that can be collapsed is (the kept
+    vertex at the quadric's optimum, an end or the middle, whichever of the two cheapest keeps the
+    bound), else its longest side is flipped when that makes the pair rounder. A face next to one
+    changed this round waits for the next (its labels are judged again first).
+    """
+    import time
+
+    t0 = time.process_time()
+    col = _Collapser(start.vertices, start.faces, reference, bound)
+    k = np.zeros(len(col.f), np.int64)
+    share, gave_up = 0.0, False
+    for _ in range(rounds):
+        judge = np.nonzero(col.dirty & col.alive)[0]
+        if len(judge):
+            k[judge] = kept(col.v[col.f[judge]], col.f[judge], 3 * int(col.alive.sum()) // 2)
+        col.dirty[:] = False
+        live = np.nonzero(col.alive)[0]
+        share = float(k[live].sum()) / (3 * len(live))
+        if share >= target:
+            break
+        stuck = float((3 - k[live][col.refused[live]]).sum()) / (3 * len(live))
+        if give_up is not None and stuck > 1.0 - give_up:
+            gave_up = True
+            break
+        lacking = live[k[live] < 3]
+        order = lacking[np.argsort(_inradius(col.v[col.f[lacking]]), kind="stable")]
+        if not _round(col, order, moves):
+            break
+    mesh, _ = col.mesh(start.name)
+    tracked = float(col.dist.max()) if len(col.dist) else 0.0
+    return BoundedCollapse(mesh, start.n_faces, col.collapses, col.flips, col.moves, share, bound, tracked,
+                           time.process_time() - t0, gave_up)
+
+
+def _round(col: _Collapser, order: np.ndarray, moves: bool = True) -> int:
+    """One round of :func:`bounded_collapse` over faces `order` (k,): the changes made. A face all
+    of whose changes were refused is not tried again until something near it changes."""
+    touched = np.zeros(len(col.alive), bool)
+    changes = 0
+    for fi in order.tolist():
+        if not col.alive[fi] or touched[fi] or col.refused[fi]:
+            continue
+        row = col.f[fi].tolist()
+        sides = sorted(((row[i], row[(i + 1) % 3]) for i in range(3)),
+                       key=lambda e: float(np.linalg.norm(col.v[e[0]] - col.v[e[1]])))
+        done = next((a for a, b in sides if col.collapse(a, b)), None)
+        if done is None and col.flip(*sides[-1], _rounder):
+            done = sides[-1][0]
+        if done is None and moves:
+            done = next((x for x in row if col.move(x)), None)
+        if done is None:
+            col.refused[fi] = True
+            continue
+        changes += 1
+        near = [f for x in [done, *col.neighbours(done)] for f in col.faces_of[x]]
+        touched[near] = True
+        col.refused[near] = False
+    return changes
+
+
+def _rounder(old: np.ndarray, new: np.ndarray) -> bool:
+    """Whether a flip raises the smaller incircle of its two faces (by 5 %)."""
+    return float(_inradius(new).min()) > 1.05 * float(_inradius(old).min())

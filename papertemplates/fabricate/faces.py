@@ -19,6 +19,12 @@ When that count leaves the shape more than :data:`SHAPE_AIM` % off at its larges
 faces, the surface kept within a budget) and ranks them again by the same share: of the counts
 that hold it, relaxed or not, the fewest within the aim are taken, else the nearest the original.
 
+Before that, when the first rule's count is more than :data:`SHAPE_AIM` % off, a third rule
+(:func:`_bounded`) collapses a faithful decimation only where its faces lack label room, within
+:data:`BOUND_SHARE` of the aim (:func:`papertemplates.simplify.bounded_collapse`), and takes the
+result when :data:`BOUNDED_SHARE` of its corners have room beside a seam id; otherwise the note
+(:func:`shape_note`) says what it reached.
+
 Whether every label then fits depends on the unfolding (a face may print a seam id or
 two besides its corners, a tab may be too short for its id): ``fab`` counts what it
 dropped, and :func:`advice` says which model size would give every face room.
@@ -38,11 +44,14 @@ from ..mesh import Mesh, mesh_from_arrays
 from ..simplify import (
     ATTEMPTS,
     PRE_REDUCE,
+    BoundedCollapse,
     Reference,
     ShapeError,
-    relax,
     Simplification,
+    _acceptable,
+    bounded_collapse,
     close_holes,
+    relax,
     shape_error,
     simplify,
     topology,
@@ -52,6 +61,7 @@ from .fit import (
     CORNERS,
     FIT_LIMIT,
     corner_options,
+    corners_kept,
     fitting_scale,
     labels_kept,
     rim_faces,
@@ -104,7 +114,22 @@ class Progress:
 
 
 #: which rule of ``model.faces: auto`` gave the count (:class:`FaceChoice`.rule)
-LABELS, SHAPE, NEAREST = "labels", "shape", "nearest"
+LABELS, SHAPE, NEAREST, BOUNDED = "labels", "shape", "nearest", "bounded"
+
+#: auto's third rule (:func:`_bounded`): the error-bounded collapse keeps every tracked point within
+#: this share of :data:`SHAPE_AIM` (the points it tracks are a sample: the shape error measured
+#: afterwards on other points, and by trimesh, stayed under 0.9 % on the 69k bunny)
+BOUND_SHARE = 0.9
+#: it starts from the decimation of the fewest faces, from :data:`BOUNDED_START` times the first
+#: rule's count up (doubling), whose largest distance is within this share of :data:`SHAPE_AIM`
+BOUNDED_START = 5
+BOUNDED_START_ERROR = 0.75
+#: ... and at most this many times :func:`estimate_faces` (at 200 mm: the 69k bunny starts at 2250
+#: faces, 0.8 of it; the dinosaur at 1560, 2.0)
+BOUNDED_START_CAP = 3.0
+#: and it is taken when its faces, laid flat, place at least this share of their corner labels beside a
+#: seam id (what fab keeps of them: the 69k bunny's 646 faces at 93.0 % kept 93.4 %)
+BOUNDED_SHARE = 0.90
 
 
 @dataclass(frozen=True)
@@ -117,8 +142,14 @@ class FaceChoice:
       SHAPE: the fewest faces keeping the shape within :data:`SHAPE_AIM` % whose faces, relaxed
       (:func:`~papertemplates.simplify.relax`), hold that share; NEAREST: of the counts whose relaxed
       faces hold it, the nearest the original (none keeps the shape within the aim)
+      BOUNDED: the first rule's count was more than :data:`SHAPE_AIM` % off, and a finer decimation
+      collapsed where its faces lack label room while the shape stays within the aim
+      (:func:`~papertemplates.simplify.bounded_collapse`) holds :data:`BOUNDED_SHARE` of them
     labels_count : the count the LABELS rule gave
     relaxed : whether the mesh chosen is that count's decimation relaxed
+    bounded_faces, bounded_share : what the error-bounded collapse reached (faces, share of corner
+      labels placed beside a seam id, faces flat), when it was tried; None when not
+    bounded_gave_up : whether it stopped early, unable to reach :data:`BOUNDED_SHARE`
     """
 
     faces: int
@@ -126,10 +157,16 @@ class FaceChoice:
     rule: str = LABELS
     labels_count: int = 0
     relaxed: bool = False
+    bounded_faces: int | None = None
+    bounded_share: float | None = None
+    bounded_gave_up: bool = False
 
     def describe(self) -> str:
         """What the count is, for fab's summary."""
         room = f"room for {100 * KEPT_SHARE:g} % of their corner labels"
+        if self.rule == BOUNDED:
+            return (f"collapsed where faces lacked label room while the shape stayed within {SHAPE_AIM:g} %; "
+                    f"{100 * (self.bounded_share or 0.0):.1f} % of their corner labels have room beside a seam id")
         if self.rule == SHAPE:
             return f"the fewest faces keeping the shape within {SHAPE_AIM:g} % with {room}"
         if self.rule == NEAREST:
@@ -215,6 +252,7 @@ class _Candidates:
         self.simplified: dict[int, Simplification | None] = {}
         self.relaxed: dict[int, Simplification | None] = {}
         self.errors: dict[tuple[bool, int], float] = {}
+        self.bounded: tuple[Simplification, BoundedCollapse] | None = None
         self.steps, self.total, self.t0 = 0, total, time.monotonic()
 
     def _step(self) -> None:
@@ -247,13 +285,15 @@ class _Candidates:
         not simplify."""
         if (relaxed, n) not in self.errors:
             s = self.get_relaxed(n) if relaxed else self.get(n)
-            if s is None:
-                self.errors[relaxed, n] = math.inf
-            else:
-                factor, extent = self._scale(s.mesh)
-                e = self.measure.error(s.mesh.vertices, s.mesh.faces, samples=MEASURE_POINTS, k=ERROR_NEIGHBOURS)
-                self.errors[relaxed, n] = 100.0 * e.max * factor / extent if extent > 0 else 0.0
+            self.errors[relaxed, n] = math.inf if s is None else self._percent(s.mesh)
         return self.errors[relaxed, n]
+
+    def _percent(self, mesh: Mesh) -> float:
+        """Largest distance of `mesh` from the original (the quick measure), in % of the model's
+        height (or size)."""
+        factor, extent = self._scale(mesh)
+        e = self.measure.error(mesh.vertices, mesh.faces, samples=MEASURE_POINTS, k=ERROR_NEIGHBOURS)
+        return 100.0 * e.max * factor / extent if extent > 0 else 0.0
 
     def _scale(self, mesh: Mesh) -> tuple[float, float]:
         """mm per mesh unit at the model's size, and the extent (mm) the percentages refer to."""
@@ -291,6 +331,49 @@ class _Candidates:
         factor, extent = self._scale(mesh)
         return max(SHAPE_AIM, percent) / 100.0 * extent / factor
 
+    def get_bounded(self, chosen: int) -> tuple[Simplification, BoundedCollapse] | None:
+        """The error-bounded collapse (:func:`~papertemplates.simplify.bounded_collapse`) of the
+        decimation of the fewest faces from :data:`BOUNDED_START` times `chosen` up (doubling) whose
+        largest distance is within :data:`BOUNDED_START_ERROR` %; None when no count of the mesh is."""
+        if self.bounded is None:
+            start = None
+            n = min(BOUNDED_START * chosen, self.mesh.n_faces)
+            # a start far finer than equilateral faces holding their labels could be (a small model)
+            # would take many collapses to leave few faces lacking room: not tried
+            most = BOUNDED_START_CAP * estimate_faces(self.mesh, self.profile)
+            while start is None:
+                if n > most:
+                    return None
+                source = self.mesh if n >= self.base.n_faces else self.base
+                try:
+                    # one plain decimation: the collapse that follows decides the faces
+                    s = simplify(source, n, self.reference, attempts=ATTEMPTS[4:5]).mesh
+                except MeshError:
+                    s = None
+                if s is not None and self._percent(s) <= BOUNDED_START_ERROR:
+                    start = s
+                elif n >= self.mesh.n_faces:
+                    return None
+                n = min(2 * n, self.mesh.n_faces)
+            factor, extent = self._scale(start)
+            cfg = replace(self.profile.labels, size=self.profile.labels.min_size)
+            self._step()
+            # a fabricated face prints a seam id or two besides its corners: faces collapsed only
+            # until they hold their corners alone came out of fab with 91 % of their vertex labels
+            b = bounded_collapse(start, self.reference, BOUND_SHARE * SHAPE_AIM / 100.0 * extent / factor,
+                                 lambda tri, ids, edges: _kept_with_seam(tri * factor, ids, cfg, edges), KEPT_SHARE,
+                                 give_up=BOUNDED_SHARE)
+            got = topology(b.mesh.faces, len(b.mesh.vertices))
+            if not _acceptable(got, topology(self.mesh.faces, len(self.mesh.vertices))):
+                return None                            # the link condition holds on a manifold input only
+            mm = _mm(b.mesh, self.profile)
+            # judged again as numbered in the result
+            share = float(_kept_with_seam(mm.vertices[mm.faces], mm.faces, cfg, len(mm.edges)).sum()) / (3 * mm.n_faces)
+            simp = Simplification(b.mesh, self.mesh.n_faces, b.mesh.n_faces, got, ATTEMPTS[4][0],
+                                  self.rank(b.mesh))
+            self.bounded = (simp, replace(b, share=share))
+        return self.bounded
+
     def fits(self, n: int) -> bool:
         s = self.get(n)
         return s is not None and s.rank is not None and s.rank >= _CORNERS
@@ -301,6 +384,17 @@ class _Candidates:
 
     def near(self, n: int) -> bool:
         return self.fits_relaxed(n) and self.error_percent(n, True) <= SHAPE_AIM
+
+
+def _kept_with_seam(tri: np.ndarray, ids: np.ndarray, cfg, edges: int) -> np.ndarray:
+    """Corner labels (k,) each triangle `tri` (k, 3, 3) mm keeps beside the id of whichever one side
+    is cut (:func:`.fit.corners_kept`), the id as wide as a mesh of `edges` edges numbers them; the
+    faces that lack room for their corners alone are not tried with an id (a third of the cost)."""
+    k = corners_kept(tri, ids, cfg)
+    full = k == 3
+    if full.any():
+        k[full] = corners_kept(tri[full], ids[full], cfg, "5" * len(str(max(edges, 1))))
+    return k
 
 
 def relaxed(s: Simplification, reference: Reference, budget: float, rank=None) -> Simplification:
@@ -369,10 +463,32 @@ def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoic
     chosen = _search(cand.fits, floor, n, start)
     if chosen is None:
         raise ConfigError(_too_small(mesh, profile, cand, floor))
-    choice = _nearer(cand, chosen, n)
+    choice = _bounded(cand, chosen)
+    if choice is None or choice.rule != BOUNDED:
+        plain = _nearer(cand, chosen, n)
+        choice = plain if choice is None else replace(plain, bounded_faces=choice.bounded_faces,
+                                                      bounded_share=choice.bounded_share,
+                                                      bounded_gave_up=choice.bounded_gave_up, tried=cand.steps)
     if progress is not None:
         progress(Progress(cand.steps, cand.steps, 0.0))
     return choice, cand
+
+
+def _bounded(cand: _Candidates, chosen: int) -> FaceChoice | None:
+    """Auto's third rule, tried first when `chosen` (the first rule's count) leaves the shape more
+    than :data:`SHAPE_AIM` % off: the error-bounded collapse (:meth:`_Candidates.get_bounded`).
+    A BOUNDED choice when its faces hold :data:`BOUNDED_SHARE` of their corner labels; else a
+    choice of `chosen` that only records what it reached (None when it was not tried or could
+    not start)."""
+    if cand.error_percent(chosen) <= SHAPE_AIM:
+        return None
+    got = cand.get_bounded(chosen)
+    if got is None:
+        return None
+    simp, b = got
+    rule = BOUNDED if b.share >= BOUNDED_SHARE else LABELS
+    return FaceChoice(simp.mesh.n_faces if rule == BOUNDED else chosen, cand.steps, rule, chosen,
+                      bounded_faces=simp.mesh.n_faces, bounded_share=b.share, bounded_gave_up=b.gave_up)
 
 
 def _nearer(cand: _Candidates, chosen: int, top: int) -> FaceChoice:
@@ -465,9 +581,13 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
     # a paper model is glued shut: a scanner's holes are closed first, so their rims make no slivers
     holes = close_holes(mesh)
     closed = holes.mesh
+    simp: Simplification | None
     if want == "auto":
         choice, cand = choose_faces(closed, profile, progress)
-        simp = cand.get_relaxed(choice.faces) if choice.relaxed else cand.get(choice.faces)
+        if choice.rule == BOUNDED and cand.bounded is not None:
+            simp = cand.bounded[0]
+        else:
+            simp = cand.get_relaxed(choice.faces) if choice.relaxed else cand.get(choice.faces)
     else:
         want = int(want)                    # the profile reader allows a count or 'auto' only
         try:
@@ -516,9 +636,19 @@ def shape_note(profile: Profile, simplified: Simplified | None) -> list[str]:
     n = simplified.mesh.n_faces
     grow = math.sqrt(simplified.finer / n)
     off = simplified.percent(simplified.error.max)
-    return [(f"the shape is {off:.1f} % of its {simplified.extent_name} off at its largest; about "
-             f"{simplified.finer} faces keep it within {SHAPE_AIM:g} %, and they have room for their labels "
-             f"from about {_size_text(profile, grow)}")]
+    out = [(f"the shape is {off:.1f} % of its {simplified.extent_name} off at its largest; about "
+            f"{simplified.finer} faces keep it within {SHAPE_AIM:g} %, and they have room for their labels "
+            f"from about {_size_text(profile, grow)}")]
+    c = simplified.choice
+    if c.bounded_faces is not None and c.bounded_share is not None:
+        # the trade-off the third rule found, so the choice between shape and labels is the reader's
+        when = (f"it stopped at {c.bounded_faces} faces, where faces no change could help already lacked "
+                f"more than {100 * (1 - BOUNDED_SHARE):g} % of the corners" if c.bounded_gave_up else
+                f"with {c.bounded_faces} faces")
+        out.append(f"collapsing only where faces lack label room keeps the shape within {SHAPE_AIM:g} % ({when}), "
+                   f"but only {100 * c.bounded_share:.0f} % of their corner labels have room beside a seam id "
+                   f"(auto takes that from {100 * BOUNDED_SHARE:g} %)")
+    return out
 
 
 def advice(result: FabResult, profile: Profile, simplified: Simplified | None) -> list[str]:

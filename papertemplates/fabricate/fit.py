@@ -28,14 +28,58 @@ _CHUNK = 4000
 def flat_faces(mesh: Mesh) -> np.ndarray:
     """Every face laid flat on its own (f, 3, 2): vertex 0 at the origin, side 0 along +x,
     vertex 2 on the side that keeps the face's winding counter-clockwise."""
-    a, b, c = mesh.side_length[:, 0], mesh.side_length[:, 1], mesh.side_length[:, 2]
+    return _flat(mesh.side_length)
+
+
+def flat_triangles(tri: np.ndarray) -> np.ndarray:
+    """Triangles (k, 3, 3) laid flat on their own (k, 3, 2), as :func:`flat_faces` lays faces."""
+    return _flat(np.linalg.norm(np.roll(tri, -1, axis=1) - tri, axis=2))
+
+
+def _flat(side: np.ndarray) -> np.ndarray:
+    """Triangles of side lengths `side` (k, 3) (side i from corner i to i+1) laid flat (k, 3, 2)."""
+    a, b, c = side[:, 0], side[:, 1], side[:, 2]
     with np.errstate(invalid="ignore", divide="ignore"):
         x = np.where(a > 0, (a * a + c * c - b * b) / (2 * a), 0.0)
     y = np.sqrt(np.maximum(c * c - x * x, 0.0))
-    out = np.zeros((mesh.n_faces, 3, 2))
+    out = np.zeros((len(side), 3, 2))
     out[:, 1, 0] = a
     out[:, 2, 0] = x
     out[:, 2, 1] = y
+    return out
+
+
+def corners_kept(tri: np.ndarray, vertex_ids: np.ndarray, cfg: LabelsProfile,
+                 seam_text: str | None = None) -> np.ndarray:
+    """How many of their three corner labels (k,) int 0-3 triangles `tri` (k, 3, 3) mm place, each
+    laid flat on its own, the labels reading `vertex_ids` (k, 3) (the placer's own choice, as
+    :func:`labels_kept`; for faces not yet in a :class:`Mesh`).
+
+    seam_text : when given, each face also places a seam id of this text beside whichever one of its
+      sides is cut (each side tried in turn, the fewest corners kept counted: ONE_SEAM)"""
+    k = len(tri)
+    if not k or not cfg.vertex:
+        return np.full(k, 3 if cfg.vertex else 0, np.int64)
+    variants: list[tuple[int, ...]] = [()] if seam_text is None or not cfg.edge else [(0,), (1,), (2,)]
+    nv = len(variants)
+    out = np.full(k, 3, np.int64)
+    chunk = max(1, _CHUNK // nv)
+    for s in range(0, k, chunk):
+        flat = flat_triangles(tri[s:s + chunk])
+        m = len(flat)
+        local = np.arange(m)
+        corners = vertex_options(flat, local, np.asarray(vertex_ids[s:s + chunk], np.int64), cfg)
+        parts = []
+        for j, sides in enumerate(variants):
+            if sides:
+                parts.append(edge_options([seam_text or ""] * m, local * nv + j, flat, np.full(m, sides[0]),
+                                          np.zeros(m, np.int64), cfg))
+            parts.append(replace(corners, key=corners.key * nv + j))   # each variant placed on its own
+        opts = Options.concat(parts)
+        _, lost = choose(opts, 0.5 * cfg.margin, cfg.min_size)
+        is_corner = opts.corner[lost] >= 0
+        lost_c = np.bincount(opts.key[lost][is_corner], minlength=m * nv).reshape(m, nv)
+        out[s:s + chunk] -= lost_c.max(axis=1)
     return out
 
 
