@@ -221,3 +221,20 @@ def test_the_compacter_bunny_net_on_six_pages():
     placed = pack(shapes, w, h, gap=gap, origin=origin)
     bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
     assert bad == [] and len(by_sheet) == 6 and len(shapes) == 32
+
+
+def test_many_shapes_are_packed_on_the_conservative_rasters_alone(monkeypatch):
+    """Above EXACT_MAX_SHAPES shapes the spots are not checked on the true outlines: the packing
+    is the conservative rasters' one, and it keeps the gap by itself."""
+    import papertemplates.layout as layout
+
+    shapes, w, h, gap, origin = _load("dino-200mm.npz")
+    monkeypatch.setattr(layout, "EXACT_MAX_SHAPES", len(shapes) - 1)
+    capped = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, capped, w, h, gap, origin)
+    assert bad == [] and sum(len(g) for g in by_sheet.values()) == len(shapes)
+    # the 3 pages the conservative rasters give these 193 templates (2 when checked exactly)
+    assert len(by_sheet) == 3
+    monkeypatch.setattr(layout, "EXACT_MAX_SHAPES", len(shapes))
+    monkeypatch.setattr(layout, "EXACT_REACH", None)
+    assert pack(shapes, w, h, gap=gap, origin=origin) == capped

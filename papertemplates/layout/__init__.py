@@ -30,6 +30,11 @@ MIDDLE_SHARE = 0.02
 #: conservative, and every spot is checked on the true outlines (see :mod:`.raster`); None: the
 #: conservative rasters alone
 EXACT_REACH: float | None = 0.1
+#: more shapes than this are packed on the conservative rasters alone: checking the spots of
+#: many small templates on the true outlines costs more than it saves (dino-mc5492 at 150 mm,
+#: strategy 1, 277 templates: packing 1.1 -> 8 s CPU for the same 2 sheets), while the
+#: optimizer's nets of large templates, where the check saves pages, have fewer
+EXACT_MAX_SHAPES = 200
 
 
 @dataclass(frozen=True)
@@ -115,7 +120,7 @@ def _pack_shapes(geoms, points, width, height, gap, rotate, origin, pixel, keep=
     areas = [g.area for g in geoms]
     large = [box >= MIDDLE_SHARE * width * height for box in boxes]
 
-    exact = triangles is None and EXACT_REACH is not None
+    exact = triangles is None and EXACT_REACH is not None and len(geoms) <= EXACT_MAX_SHAPES
 
     def rasters(px):
         grow = gap / 2.0 + (EXACT_REACH * px if exact else px * math.sqrt(2.0) / 2.0)
