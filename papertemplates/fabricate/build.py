@@ -80,10 +80,11 @@ STEPS_ENV = "PAPERTEMPLATES_OPTIMIZE_STEPS"
 #: nets the optimizer hands over (each worker's pool, :data:`papertemplates.optimize.search.POOL`):
 #: the one with the fewest pieces and tab-less seams once its tabs are placed is used
 CANDIDATES = 6
-#: seconds of the optimizer's budget left for judging its candidates, per face: two full tab
-#: placements and four partial ones (at 200 mm, four candidates of one worker: bunny-mc1908 1.1 s
-#: of CPU, dino-mc5492 1.8 s)
-JUDGE_S_PER_FACE = 8e-4
+#: seconds of the optimizer's budget left for judging its candidates, per face (two full tab
+#: placements and four partial ones: bunny-mc1908 1.1 s of CPU, dino-mc5492 1.8 s at 200 mm).
+#: 0: the judge runs after the budget. At 8e-4 the dinosaur's search lost 4.4 s of its 30 and
+#: came out at 126-128 pieces at 150 mm instead of 107 (quiet machine, bench_pieces.py)
+JUDGE_S_PER_FACE = 0.0
 
 
 def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profile, eps: float,

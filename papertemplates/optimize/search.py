@@ -82,10 +82,11 @@ TAB_TEMPLATE_WEIGHT = 10.0
 SHORT_WEIGHT = 1.0
 
 #: what a seam left without a tab (short or not) costs in :func:`tabbed_cost`, the judge of the
-#: finished candidates: there the search's pace does not matter, so tab-less seams weigh as 3
-#: did in the search above. At least SHORT_WEIGHT, so a net's search cost stays a lower bound
-#: of its judged cost
-TABLESS_WEIGHT = 3.0
+#: finished candidates: as a short seam costs in the search (at least SHORT_WEIGHT, so a net's
+#: search cost stays a lower bound of its judged cost). At 3 the judge traded pieces for tab-less
+#: seams the search had not: the dinosaur at 150 mm 126-128 pieces / 27 % tab-less instead of
+#: 107 / 30 %, and pieces are the first target
+TABLESS_WEIGHT = 1.0
 
 #: nets a search keeps for a later judge (``fab`` places their tabs and keeps the one with the
 #: fewest pieces and tab-less seams after fabrication): its best and the two bests it replaced
