@@ -207,33 +207,10 @@ def triangles_meet(p, pa, q, qa, eps: float) -> bool:
     return True
 
 
-def polygons_apart(p: list, q: list, eps: float) -> bool:
-    """:func:`convex_apart` for one pair, in plain Python (for loops that test one pair at a time
-    and mostly stop at the first axis). p, q : lists of (x, y), convex, either winding."""
-    for poly in (p, q):
-        n = len(poly)
-        for i in range(n):
-            x0, y0 = poly[i]
-            x1, y1 = poly[(i + 1) % n]
-            nx, ny = y1 - y0, x0 - x1
-            ln = math.hypot(nx, ny)
-            if ln == 0.0:
-                continue
-            nx /= ln
-            ny /= ln
-            pa = [x * nx + y * ny for x, y in p]
-            qa = [x * nx + y * ny for x, y in q]
-            if min(max(pa), max(qa)) - max(min(pa), min(qa)) <= eps:
-                return True
-    return False
-
-
-def polygon_axes(p: list) -> tuple:
-    """The separating axes of convex polygon `p` (list of (x, y)) with its extent on each: a
-    tuple of (nx, ny, lo, hi) per side of non-zero length, computed exactly as
-    :func:`polygons_apart` does, so :func:`polygons_meet` on cached axes gives its answer
-    bit for bit (a polygon tested against many others pays for its axes once)."""
-    out = []
+def _polygon_axes(p: list):
+    """Yield (nx, ny, lo, hi) per side of non-zero length of convex polygon `p` (list of (x, y)):
+    the side's unit normal and p's extent on it. Lazily, so a test that stops at the first
+    separating axis projects no more than it needs."""
     n = len(p)
     for i in range(n):
         x0, y0 = p[i]
@@ -245,13 +222,27 @@ def polygon_axes(p: list) -> tuple:
         nx /= ln
         ny /= ln
         pa = [x * nx + y * ny for x, y in p]
-        out.append((nx, ny, min(pa), max(pa)))
-    return tuple(out)
+        yield nx, ny, min(pa), max(pa)
 
 
-def polygons_meet(p: list, pa: tuple, q: list, qa: tuple, eps: float) -> bool:
-    """``not polygons_apart(p, q, eps)`` given their :func:`polygon_axes` `pa`, `qa`: whether
-    convex polygons p and q overlap by more than `eps` on every axis of both."""
+def polygons_apart(p: list, q: list, eps: float) -> bool:
+    """:func:`convex_apart` for one pair, in plain Python (for loops that test one pair at a time
+    and mostly stop at the first axis). p, q : lists of (x, y), convex, either winding."""
+    return not polygons_meet(p, _polygon_axes(p), q, _polygon_axes(q), eps)
+
+
+def polygon_axes(p: list) -> tuple:
+    """The separating axes of convex polygon `p` (list of (x, y)) with its extent on each: a
+    tuple of (nx, ny, lo, hi) per side of non-zero length, as :func:`polygons_apart` computes
+    them, so :func:`polygons_meet` on cached axes gives its answer bit for bit (a polygon
+    tested against many others pays for its axes once)."""
+    return tuple(_polygon_axes(p))
+
+
+def polygons_meet(p: list, pa, q: list, qa, eps: float) -> bool:
+    """``not polygons_apart(p, q, eps)`` given their :func:`polygon_axes` `pa`, `qa` (tuples, or
+    iterators of the same): whether convex polygons p and q overlap by more than `eps` on every
+    axis of both."""
     for nx, ny, lo, hi in pa:
         qp = [x * nx + y * ny for x, y in q]
         if min(hi, max(qp)) - max(lo, min(qp)) <= eps:
