@@ -1159,6 +1159,16 @@ class _Collapser:
     def neighbours(self, x: int) -> set[int]:
         return {int(y) for fi in self.faces_of[x] for y in self.f[fi]} - {x}
 
+    def _admissible(self, tri: np.ndarray, old_n: np.ndarray, old_min: float) -> bool:
+        """Whether new faces `tri` (k, 3, 3), replacing faces of unit normals `old_n` (k, 3) whose
+        smallest angle was `old_min`, turn no face too far, make no new needle and stay within
+        the bound of the original (the cheap tests first)."""
+        if (np.einsum("ij,ij->i", _unit_normals(tri), old_n) < TURN_COS).any():
+            return False
+        if float(_min_angles(tri).min()) < min(old_min, NEEDLE_ANGLE):
+            return False
+        return self._surface_ok(tri)
+
     def _surface_ok(self, tri: np.ndarray) -> bool:
         """Whether the points of new faces `tri` (k, 3, 3) lie within the bound of the original."""
         # the corners and the middle first: most changes refused are refused on those alone
@@ -1237,12 +1247,7 @@ class _Collapser:
         for p in self._positions(a, b)[:tries]:
             tri = self.v[new_f]
             tri[new_f == a] = p
-            n = _unit_normals(tri)
-            if (np.einsum("ij,ij->i", n, old_n) < TURN_COS).any():
-                continue
-            if float(_min_angles(tri).min()) < min(old_min, NEEDLE_ANGLE):
-                continue
-            if not self._surface_ok(tri):
+            if not self._admissible(tri, old_n, old_min):
                 continue
             got = self._reassign(ring, changed, tri)
             if got is None:
@@ -1339,11 +1344,7 @@ class _Collapser:
             if gain[i] <= MOVE_GAIN * here:
                 break
             t = trial[i]
-            if (np.einsum("ij,ij->i", _unit_normals(t), old_n) < TURN_COS).any():
-                continue
-            if float(_min_angles(t).min()) < min(float(_min_angles(tri).min()), NEEDLE_ANGLE):
-                continue
-            if not self._surface_ok(t):
+            if not self._admissible(t, old_n, float(_min_angles(tri).min())):
                 continue
             got = self._reassign(ring, ring, t)
             if got is None:
