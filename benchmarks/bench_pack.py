@@ -129,25 +129,24 @@ def measure(paths: list[str], code: str | None) -> None:
               f"area {area:.2f} sheets, fill per sheet {' '.join(f'{100 * f:.0f}%' for f in fills)}")
 
 
+def _capture_args(prog: str, argv: list[str]) -> argparse.Namespace:
+    """The arguments of the capture commands: mesh, height, output file, profile keys."""
+    ap = argparse.ArgumentParser(prog=prog)
+    ap.add_argument("mesh")
+    ap.add_argument("height")
+    ap.add_argument("out")
+    ap.add_argument("keys", nargs="*")
+    ap.add_argument("--profile", default="a4-print")
+    return ap.parse_args(argv)
+
+
 def main() -> None:
     if len(sys.argv) > 1 and sys.argv[1] == "capture":
-        ap = argparse.ArgumentParser(prog="bench_pack.py capture")
-        ap.add_argument("mesh")
-        ap.add_argument("height")
-        ap.add_argument("out")
-        ap.add_argument("keys", nargs="*")
-        ap.add_argument("--profile", default="a4-print")
-        a = ap.parse_args(sys.argv[2:])
+        a = _capture_args("bench_pack.py capture", sys.argv[2:])
         capture(a.mesh, a.height, a.out, a.keys, a.profile)
         return
     if len(sys.argv) > 2 and sys.argv[1] == "weight":
-        ap = argparse.ArgumentParser(prog="bench_pack.py weight W")
-        ap.add_argument("mesh")
-        ap.add_argument("height")
-        ap.add_argument("out")
-        ap.add_argument("keys", nargs="*")
-        ap.add_argument("--profile", default="a4-print")
-        a = ap.parse_args(sys.argv[3:])
+        a = _capture_args("bench_pack.py weight W", sys.argv[3:])
         capture(a.mesh, a.height, a.out, a.keys, a.profile, weight=sys.argv[2])
         return
     ap = argparse.ArgumentParser(prog="bench_pack.py")
