@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from papertemplates.config import load_profile
@@ -99,7 +100,7 @@ def _judged(name: str, steps: int):
 def test_fab_keeps_the_cheapest_judged_candidate_and_skips_only_hopeless_ones():
     """bunny-mc1908 at 200 mm, 60 fixed steps: every judged candidate costs at least its search
     cost (the bound that lets the judge skip the others), the kept one is the cheapest judged."""
-    nets, chosen = _judged("bunny-mc1908.obj", 60)
+    nets, (chosen, tabbed) = _judged("bunny-mc1908.obj", 60)
     judged = chosen.settings["candidate_costs"]
     assert chosen.settings["candidates"] == len(nets) >= 2 and len(judged) == len(nets)
     i = chosen.settings["candidate"]
@@ -111,6 +112,28 @@ def test_fab_keeps_the_cheapest_judged_candidate_and_skips_only_hopeless_ones():
             assert net.settings["cost"] >= lowest
         else:
             assert cost >= net.settings["cost"] - 1e-6
+    # the winner's tabs come along, so fab does not place them again
+    assert [t.faces.tolist() for t in tabbed.templates] == _faces(chosen)
+
+
+def test_fab_keeps_the_judged_tabs_of_the_winner():
+    """The tabs the judge placed on the winning net are the ones fab starts from: re-ordered into
+    the build order, every tab is kept as it was (same seam edge, same polygon) and none is added."""
+    from papertemplates.fabricate.refine import build_order
+
+    profile, _, mm0, sheet = _fab_setup("bunny-mc1908.obj")
+    mm, _ = build._clean_mesh(mm0, profile, [])
+    _, (chosen, tabbed) = _judged("bunny-mc1908.obj", 60)
+    eps = TOL.length("overlap", max(profile.paper.width, profile.paper.height))
+    ordered = build_order(mm, list(chosen.templates))
+    assert [t.faces.tolist() for t in ordered] != _faces(chosen)          # the order did change
+    kept = build._retab(mm, tabbed, ordered, sheet, profile, eps, TOL)
+    assert len(tabbed.tabs) > 0
+    assert sorted((t.edge, t.polygon.tobytes()) for t in kept.tabs) == \
+        sorted((t.edge, t.polygon.tobytes()) for t in tabbed.tabs)
+    def tabless_edges(tt):                 # seam ids follow the template order, edges do not
+        return sorted(tt.roles.seam_edge[np.asarray(tt.tabless, np.int64) - 1].tolist())
+    assert tabless_edges(kept) == tabless_edges(tabbed)
 
 
 def test_judge_counts_a_blocked_slit_as_the_piece_its_split_makes():

@@ -88,14 +88,15 @@ JUDGE_S_PER_FACE = 0.0
 
 
 def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profile, eps: float,
-                   tol: Tolerance) -> Net:
+                   tol: Tolerance) -> tuple[Net, TabbedTemplates | None]:
     """The net of `nets` with the lowest cost once its tabs are placed
-    (:func:`papertemplates.optimize.search.tabbed_cost` of :func:`_judge`); the first of the
-    lowest on a tie. The search scores its nets without the fabrication's tabs, so a net it
-    ranks lower may need fewer splits or leave fewer seams without a tab. A candidate whose search
+    (:func:`papertemplates.optimize.search.tabbed_cost` of :func:`_judge`), and those tabs (None
+    when there was one net, so nothing was judged); the first of the lowest on a tie. The search
+    scores its nets without the fabrication's tabs, so a net it ranks lower may need fewer splits
+    or leave fewer seams without a tab. A candidate whose search
     cost (``settings["cost"]``) is already above the lowest judged cost is not judged."""
     if len(nets) == 1:
-        return nets[0]
+        return nets[0], None
     mean_len = float(mm.side_length[mm.neighbor >= 0].mean())
     judged: list[TabbedTemplates] = []
     costs: list[float | None] = []
@@ -110,8 +111,9 @@ def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profi
         judged.append(tabbed)
         costs.append(cost)
     best = min((i for i, c in enumerate(costs) if c is not None), key=lambda i: (costs[i], i))
-    return replace(nets[best], settings={**nets[best].settings, "candidates": len(nets), "candidate": best,
-                                         "candidate_costs": [None if c is None else round(c, 3) for c in costs]})
+    winner = replace(nets[best], settings={**nets[best].settings, "candidates": len(nets), "candidate": best,
+                                           "candidate_costs": [None if c is None else round(c, 3) for c in costs]})
+    return winner, judged[sum(c is not None for c in costs[:best])]
 
 
 def _judge(mm: Mesh, local: list, judged: list[TabbedTemplates], sheet: Sheet, profile: Profile, eps: float,
@@ -147,7 +149,9 @@ def _fixed_steps() -> int | None:
 
 
 def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progress=None,
-            eps: float = 0.0, tol: Tolerance = TOL) -> Net:
+            eps: float = 0.0, tol: Tolerance = TOL) -> tuple[Net, TabbedTemplates | None]:
+    """The net as the profile's ``unfold`` says, and the tabs the optimizer's judge placed on it
+    (None when none were: the paper's strategies, one candidate)."""
     u = profile.unfold
     if u.strategy == "optimize" and u.time_budget > 0:
         from ..optimize import TabRoom, optimize_candidates
@@ -175,23 +179,23 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
             notes.append(f"the optimizer failed ({exc}); the paper's strategy 1 was used instead "
                          "(please report this mesh)")
             return unfold(mesh, sheet, UnfoldOptions(strategy=1, start=u.start, angles=u.angles,
-                                                     n_angles=u.n_angles))
-        net = _fewest_pieces(mesh, candidates, sheet, profile, eps, tol)
+                                                     n_angles=u.n_angles)), None
+        net, judged = _fewest_pieces(mesh, candidates, sheet, profile, eps, tol)
         if net.settings.get("interrupted"):
             notes.append("the optimizer was interrupted (Ctrl-C): the best net found so far is used")
         # the search keeps no build order: number the templates so each glues onto an earlier one
-        return replace(net, templates=tuple(build_order(mesh, list(net.templates))))
+        return replace(net, templates=tuple(build_order(mesh, list(net.templates)))), judged
     if u.strategy in (1, 2, "optimize"):
         # strategy: optimize with no time: the paper's strategy 1
         strategy = u.strategy if isinstance(u.strategy, int) else 1
         return unfold(mesh, sheet, UnfoldOptions(strategy=strategy, start=u.start, angles=u.angles,
-                                                 n_angles=u.n_angles))
+                                                 n_angles=u.n_angles)), None
     n = mesh.n_faces
     starts = sorted({(i * n) // u.starts for i in range(u.starts)} | {u.start % n})
     nets = [unfold(mesh, sheet, UnfoldOptions(strategy=strategy, start=s, angles=u.angles, n_angles=u.n_angles))
             for s in starts for strategy in (1, 2)]
     # fewest sheets, then the shortest cut; the first such on a tie
-    return min(nets, key=lambda net: (net.metrics.sheets, net.metrics.boundary_length))
+    return min(nets, key=lambda net: (net.metrics.sheets, net.metrics.boundary_length)), None
 
 
 #: how often templates are split to open slits for tabs (each round re-places the tabs of the
@@ -259,8 +263,8 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
     sheet = unfolding_sheet(profile)
     _check_faces_fit(mm, sheet, profile, factor)
     eps = tol.length("overlap", max(profile.paper.width, profile.paper.height))
-    net = _unfold(mm, sheet, profile, notes, progress, eps, tol)
-    tabbed = _tabbed_templates(mm, net, sheet, profile, eps, tol, notes)
+    net, judged = _unfold(mm, sheet, profile, notes, progress, eps, tol)
+    tabbed = _tabbed_templates(mm, net, sheet, profile, eps, tol, notes, judged)
     outlines = _outlines(tabbed.templates, tabbed.tabs_of(), tabbed.roles, tabbed.ft, tabbed.fp, mm)
     notes.extend(_too_small_notes(outlines))
     placements = _placements(outlines, profile)
@@ -397,10 +401,11 @@ def _same_templates(old: tuple[Template, ...], new: list) -> dict[int, int]:
 
 
 def _tabbed_templates(mm: Mesh, net: Net, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance,
-                      notes: list[str]) -> TabbedTemplates:
+                      notes: list[str], judged: TabbedTemplates | None = None) -> TabbedTemplates:
     """Tabs on every seam that has room: templates split where a slit leaves none, then small
-    templates glued back onto a neighbour where that loses no tab."""
-    tabbed, split_off = _split_for_tabs(mm, list(net.templates), sheet, profile, eps, tol)
+    templates glued back onto a neighbour where that loses no tab. `judged`: tabs already placed
+    on `net`'s templates (in any order), kept instead of placed again."""
+    tabbed, split_off = _split_for_tabs(mm, list(net.templates), sheet, profile, eps, tol, judged)
     if profile.tabs.enabled:
         tabbed = _merge_small(mm, tabbed, sheet, profile, eps, tol, split_off)
         tabbed = _move_for_tabs(mm, tabbed, sheet, profile, eps, tol)
@@ -416,14 +421,19 @@ def _tabbed_templates(mm: Mesh, net: Net, sheet: Sheet, profile: Profile, eps: f
     return tabbed
 
 
-def _split_for_tabs(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance
-                    ) -> tuple[TabbedTemplates, frozenset[int]]:
-    """Place tabs; where a tab-less seam's two sides lie on one template, split it and try again.
+def _split_for_tabs(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance,
+                    judged: TabbedTemplates | None = None) -> tuple[TabbedTemplates, frozenset[int]]:
+    """Place tabs (or keep `judged`'s); where a tab-less seam's two sides lie on one template,
+    split it and try again.
 
     Returns the tabbed templates and the first faces of the branches split off."""
     n_split = 0
     seeds = {int(t.faces[0]) for t in local}
-    tabbed = _tab_net(mm, local, sheet, profile, eps, tol)
+    if judged is None:
+        tabbed = _tab_net(mm, local, sheet, profile, eps, tol)
+    else:
+        # the judge's templates in the build order: every tab is kept, none placed anew
+        tabbed = _retab(mm, judged, local, sheet, profile, eps, tol)
     for rounds in range(MAX_SPLIT_ROUNDS + 1):
         if rounds:
             tabbed = _retab(mm, tabbed, local, sheet, profile, eps, tol)
