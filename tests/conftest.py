@@ -36,6 +36,18 @@ def net(name: str, strategy: int = 1, start: int = 0, angles: str = "exact"):
                   UnfoldOptions(strategy=strategy, start=start, angles=angles))
 
 
+@functools.lru_cache(maxsize=None)
+def auto_prepared(name: str, height: str = "200mm"):
+    """``fab --faces auto``'s simplification of shared mesh `name` at `height` on the a4-print
+    profile (:func:`papertemplates.fabricate.faces.prepare`), made once per session: its bounded
+    collapse takes 15-25 s of CPU on the dinosaur and the 69k bunny, and several test files check
+    the same mesh. Treat the result as read-only."""
+    from papertemplates.config import load_profile
+    from papertemplates.fabricate.faces import prepare
+
+    return prepare(mesh(name), load_profile("a4-print", [f"model.height={height}", "model.faces=auto"]))
+
+
 def run_cli(*args: str, cwd=None, check_rc=None) -> subprocess.CompletedProcess:
     """Run ``python -m papertemplates ARGS`` as a user would."""
     env = dict(os.environ)

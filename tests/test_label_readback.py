@@ -77,10 +77,11 @@ def printed(request, tmp_path_factory):
     name, height, faces, _, _ = CASES[request.param]
     out = tmp_path_factory.mktemp(request.param)
     if faces == "auto":
-        from papertemplates.fabricate.faces import prepare
+        from conftest import MESHES, auto_prepared
 
         profile = load_profile("a4-print", [f"model.height={height}", "model.faces=auto"])
-        mesh = prepare(load_mesh(DATA / name), profile).mesh
+        key = next(k for k, (file, _) in MESHES.items() if file == name)
+        mesh = auto_prepared(key, height).mesh
     else:
         mesh = load_mesh(DATA / name if faces is None else _simplified(out, name, faces))
         profile = load_profile("a4-print", [f"model.height={height}"])

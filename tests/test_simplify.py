@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import auto_prepared
 from conftest import mesh as shared
 
 from papertemplates.cli import main
@@ -435,8 +436,7 @@ def test_auto_on_the_closed_bunny_keeps_it_closed_unturned_and_near():
     no face turned over against the original surface (each face's normal within 90 degrees of the
     original's nearest face, but for a few at thin features), and the shape within bounds."""
     original = shared("bunny-zipper-69k")
-    prof = load_profile("a4-print", ["model.height=200mm", "model.faces=auto"])
-    s = prepare(original, prof)
+    s = auto_prepared("bunny-zipper-69k")
     m = s.mesh
     t = topology(m.faces, len(m.vertices))
     assert t.closed and t.euler == 2 and s.holes_closed == 5
@@ -535,9 +535,8 @@ def test_auto_on_the_dinosaur_keeps_its_foot():
     """dino-mc5492 at 200 mm: the first rule alone (98 % of the corner labels as decimated) gave 102
     faces and the foot cut short (11.5 % of the height off); the second rule takes a relaxed count
     whose faces still hold 98 % (measured: 156-160 faces, 4.6 %). Closed, no face turned."""
-    dino = shared("dino-mc5492")
     prof = load_profile("a4-print", ["model.height=200mm", "model.faces=auto"])
-    s = prepare(dino, prof)
+    s = auto_prepared("dino-mc5492")
     m = s.mesh
     assert s.choice is not None and s.choice.relaxed and s.choice.labels_count < m.n_faces
     assert topology(m.faces, len(m.vertices)).closed and _signed_volume(m) > 0
@@ -705,7 +704,14 @@ def test_simplified_models_cut_out_and_fold_back(name, faces):
     from papertemplates.verify.fold import LAND_TOL, fold_sheet
 
     prof = load_profile("a4-cutter.yaml", ["model.height=200mm", f"model.faces={faces}"])
-    s = prepare(shared(name), prof)
+    if faces == "auto":
+        # auto reads the model's size and the labels' sizes, which the two A4 profiles share: the
+        # session's a4-print simplification is the one fab makes here
+        printed = load_profile("a4-print", ["model.height=200mm", "model.faces=auto"])
+        assert (prof.model, prof.labels, prof.paper.size) == (printed.model, printed.labels, printed.paper.size)
+        s = auto_prepared(name)
+    else:
+        s = prepare(shared(name), prof)
     assert topology(s.mesh.faces, len(s.mesh.vertices)).closed
     if faces != "auto":
         assert _within(s.mesh.n_faces, int(faces))
