@@ -46,6 +46,9 @@ def test_every_label_lies_inside_its_face_or_tab_by_the_margin(sheets):
             box = Polygon(label_box(lab))
             if lab.face >= 0:
                 assert _shrunk(faces[lab.face], cfg.margin).contains(box), (lab, faces[lab.face])
+            elif lab.role == "vertex":
+                # a vertex label on a tab: inside a tab by the margin (which tab: see the paper-point test)
+                assert any(_shrunk(t.polygon, cfg.margin).contains(box) for t in sheet.tabs), lab
             else:
                 tabs = [t for t in sheet.tabs if t.seam == lab.ref]
                 assert tabs and any(_shrunk(t.polygon, cfg.margin).contains(box) for t in tabs), lab
@@ -77,7 +80,7 @@ def test_kept_fractions(sheets):
     _, _, want_v, want_e = CASES[name]
     labs = [lab for s in result.fabrication.sheets for lab in s.labels]
     dropped = result.stats.labels.dropped_json()
-    nv = sum(lab.role == "vertex" for lab in labs)
+    nv = sum(lab.role == "vertex" and lab.face >= 0 for lab in labs)         # in corners (not on tabs)
     ne = sum(lab.role == "edge" for lab in labs)
     assert nv + len(dropped["vertex"]) == 3 * result.mesh.n_faces
     assert nv / (nv + len(dropped["vertex"])) >= want_v
@@ -175,3 +178,61 @@ def test_faces_too_thin_for_any_label_get_no_options_and_the_rest_are_unchanged(
     assert not e_mixed.ok[1].any() and e_alone.ok.any()
     assert np.array_equal(e_mixed.boxes[[0, 2]], e_alone.boxes) and np.array_equal(e_mixed.ok[[0, 2]], e_alone.ok)
     assert list(e_mixed.face) == [0, 1, 2] and list(e_mixed.ref) == [12, 13, 14]
+
+
+def _paper_points_shown(result):
+    """Per face corner, whether a vertex label on its sheet names its vertex at its point on the
+    paper: in a face's corner at that point (the label nearest that corner of its face) or on a tab
+    whose seam side ends there (nearer that end); worked out from the labels alone."""
+    mm = result.mesh
+    shown = np.zeros((mm.n_faces, 3), bool)
+    for sheet in result.fabrication.sheets:
+        pts = {int(f): p for t in sheet.templates for f, p in zip(t.faces, t.points)}
+        at = set()                      # (vertex, x, y) rounded to 1e-4 mm where a label names the vertex
+        for lab in sheet.labels:
+            if lab.role != "vertex":
+                continue
+            assert lab.text == f"{lab.ref:X}"
+            if lab.face >= 0:
+                tri = pts[lab.face]
+                c = int(np.argmin(np.linalg.norm(tri - [lab.x, lab.y], axis=1)))
+                assert mm.faces[lab.face, c] == lab.ref
+                at.add((lab.ref, *np.round(tri[c], 4)))
+                continue
+            box = Polygon(label_box(lab))
+            ends = []
+            for t in sheet.tabs:
+                if Polygon(t.polygon).buffer(1e-6).contains(box):
+                    k = int(np.nonzero(mm.face_edges[t.face] == t.edge)[0][0])
+                    for corner, far in ((k, (k + 1) % 3), ((k + 1) % 3, k)):
+                        # nearer the vertex than the other end of the seam side the tab is on
+                        d = np.linalg.norm(pts[t.face][corner] - [lab.x, lab.y])
+                        other = np.linalg.norm(pts[t.face][far] - [lab.x, lab.y])
+                        if mm.faces[t.face, corner] == lab.ref and d <= other:
+                            ends.append((lab.ref, *np.round(pts[t.face][corner], 4)))
+            assert ends, lab                # on a tab, at the end where its vertex is
+            at.update(ends)
+        for f, tri in pts.items():
+            for c in range(3):
+                shown[f, c] = (int(mm.faces[f, c]), *np.round(tri[c], 4)) in at
+    return shown
+
+
+def test_corners_identified_at_their_paper_point(sheets):
+    """The share of corners with a label at their paper point, as the report gives it, is what the
+    sheets show: a corner counts when a label in any corner meeting at that point of the template,
+    or on a tab ending there, names its vertex; never fewer than the corners labelled themselves."""
+    name, result, _ = sheets
+    rep = result.stats.labels
+    shown = _paper_points_shown(result)
+    assert rep.vertex_points.total == 3 * result.mesh.n_faces
+    assert rep.vertex_points.kept == int(shown.sum())
+    assert rep.vertex_points.kept >= rep.vertex.kept
+    unshown = {(f, c) for f, c in zip(*np.nonzero(~shown))}
+    assert unshown == set(rep.unshown_vertex)
+    on_tabs = sum(lab.role == "vertex" and lab.face < 0 for s in result.fabrication.sheets for lab in s.labels)
+    assert on_tabs == rep.vertex_on_tabs
+    if name == "bunny":
+        # its 3 mm faces: many corners have no room of their own, most of them share a point with one that has
+        assert rep.vertex_points.kept_percent >= rep.vertex.kept_percent + 10
+        assert rep.vertex_on_tabs > 0

@@ -291,6 +291,11 @@ def _label_counts(result, labels) -> str:
         if on and total:
             kept = total - len(lost)
             parts.append(f"{what} {kept}/{total} ({100.0 * kept / total:.1f} %)")
+            if what == "vertex" and d.vertex_points is not None:
+                # one label at a paper point names the vertex for every corner meeting there
+                pts = d.vertex_points
+                parts[-1] += (f", corners with a label at their paper point {pts.kept}/{pts.total} "
+                              f"({pts.kept_percent:.1f} %, {d.vertex_on_tabs} labels on tabs)")
     return ", ".join(parts) or "none asked for"
 
 

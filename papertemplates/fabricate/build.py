@@ -20,9 +20,10 @@ from ..unfold import UnfoldOptions, unfold
 from ..unfold.grow import check_faces_fit
 from ..unfold.metrics import compute_metrics
 from ..unfold.net import Net, Sheet, Template
-from .labels import (Options, choose, edge_options, place_template_numbers, tab_options, template_options,
+from .labels import (Options, choose_picks, edge_options, labels_of, paper_points, place_on_tabs,
+                     place_template_numbers, share_points, tab_corner_options, tab_options, template_options,
                      vertex_options)
-from .model import (FabSheet, FabStats, FabTemplate, Fabrication, Fill, LabelReport, LabelShare, Paper,
+from .model import (FabSheet, FabStats, FabTemplate, Fabrication, Fill, Label, LabelReport, LabelShare, Paper,
                     Stroke, Tab, TemplatePlacement)
 from .outline import template_outline
 from .refine import Join, build_order, leaf_moves, merge_small, split_templates
@@ -269,7 +270,8 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
     notes.extend(_too_small_notes(outlines))
     placements = _placements(outlines, profile)
     placed_net, placed_pts = _placed_net(net, mm, tabbed.templates, placements, profile, tol)
-    dropped: dict[str, list] = {"vertex": [], "edge": [], "template": []}
+    # besides the labels left out: corners no label identifies at their paper point, labels on tabs
+    dropped: dict[str, list] = {"vertex": [], "edge": [], "template": [], "unshown": [], "on_tabs": []}
     sheets = _sheets(mm, profile, tabbed, outlines, placements, placed_pts, dropped)
     labels = label_report(profile, mm, tabbed.roles, len(tabbed.templates), sheets, dropped)
     notes.extend(_label_notes(profile, labels))
@@ -745,7 +747,17 @@ def _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_plac
         parts.append(vertex_options(tri[faces], faces, mm.faces[faces], cfg))
     opts = Options.concat(parts)
     gap = 0.5 * cfg.margin
-    labels, lost = choose(opts, gap, cfg.min_size)
+    pick = choose_picks(opts, gap, cfg.min_size)
+    point = np.full(len(opts), -1, np.int64)
+    on_tabs: list[Label] = []
+    if cfg.vertex and len(faces):
+        vrows = np.nonzero(np.array(opts.role) == "vertex")[0]
+        point[vrows] = paper_points(opts.ref[vrows], tri[opts.face[vrows], opts.corner[vrows]])
+        # one label identifies a vertex for every corner meeting at its paper point: faces short of
+        # room give up the corners another face's label shows, then tabs take points still unshown
+        pick = share_points(opts, pick, point, gap, cfg.min_size)
+        on_tabs, tab_points = _tab_corner_labels(opts, pick, point, tri, tab_on_side, tab_placed, cfg, gap)
+    labels, lost = labels_of(opts, pick) + on_tabs, np.nonzero(pick < 0)[0]
     if cfg.template:
         # template numbers last, into whichever of the roomiest faces the others leave room in
         numbers = []
@@ -763,7 +775,51 @@ def _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_plac
         elif opts.role[i] == "edge":
             f = int(opts.face[i])
             dropped["edge"].append([int(opts.ref[i]), f])
+    if cfg.vertex and len(faces):
+        shown = np.zeros(int(point.max()) + 1, bool)
+        kept = np.ones(len(opts), bool)
+        kept[lost] = False
+        shown[point[(point >= 0) & kept]] = True
+        shown[tab_points] = True
+        dropped["unshown"].extend([int(opts.face[i]), int(opts.corner[i])]
+                                  for i in np.nonzero((point >= 0) & ~shown[np.maximum(point, 0)])[0])
+        dropped["on_tabs"].extend(lab.ref for lab in on_tabs)
     return labels
+
+
+def _tab_corner_labels(opts: Options, pick: np.ndarray, point: np.ndarray, tri: np.ndarray, tab_on_side,
+                       tab_placed, cfg, gap: float) -> tuple[list[Label], np.ndarray]:
+    """Vertex labels on the tabs beside paper points no label shows yet: a tab on either side of a
+    corner at that point, near the tab's end at the vertex (the tab is part of the piece, and the
+    label reads there while it is glued). Returns the labels and the points (k,) they show.
+
+    opts, pick, point : the sheet's label options, their picks and paper points
+    (:func:`~papertemplates.fabricate.labels.paper_points`, -1 for other labels); tri : (faces, 3, 2)
+    mm placed points."""
+    shown = np.zeros(int(point.max()) + 1, bool)
+    shown[point[(point >= 0) & (pick >= 0)]] = True
+    texts, polys, sides, refs, keys, pts = [], [], [], [], [], []
+    for r in np.nonzero((point >= 0) & ~shown[np.maximum(point, 0)])[0].tolist():
+        f, c = int(opts.face[r]), int(opts.corner[r])
+        for side, far in ((c, (c + 1) % 3), ((c + 2) % 3, (c + 2) % 3)):
+            t = tab_on_side.get((f, side))
+            if t is None:
+                continue
+            texts.append(opts.text[r])
+            polys.append(tab_placed[t].polygon)
+            sides.append([tri[f, c], tri[f, far]])
+            refs.append(int(opts.ref[r]))
+            keys.append(-1 - t)
+            pts.append(int(point[r]))
+    if not texts:
+        return [], np.zeros(0, np.int64)
+    cands = tab_corner_options(texts, np.array(polys).reshape(-1, 4, 2), np.array(sides).reshape(-1, 2, 2),
+                               np.array(refs), np.array(keys), cfg)
+    taken: dict[int, list[np.ndarray]] = {}
+    for r in np.nonzero((opts.key < 0) & (pick >= 0))[0].tolist():     # the seam ids already on tabs
+        taken.setdefault(int(opts.key[r]), []).append(opts.boxes[r, pick[r]])
+    got = place_on_tabs(cands, np.array(pts), shown, taken, gap)
+    return labels_of(cands, got), np.array(pts)[got >= 0]
 
 
 def label_report(profile, mm, roles, n_templates: int, sheets, dropped) -> LabelReport:
@@ -772,8 +828,10 @@ def label_report(profile, mm, roles, n_templates: int, sheets, dropped) -> Label
     side (``seams_on_both_sides``). `dropped` : the lists :func:`_sheet_labels` filled."""
     cfg = profile.labels
     vertex = edge = both = template = None
+    points = None
     if cfg.vertex:
         vertex = LabelShare(3 * mm.n_faces - len(dropped["vertex"]), 3 * mm.n_faces)
+        points = LabelShare(3 * mm.n_faces - len(dropped["unshown"]), 3 * mm.n_faces)
     if cfg.edge:
         n_sides = len(roles.side_face)
         edge = LabelShare(n_sides - len(dropped["edge"]), n_sides)
@@ -789,7 +847,9 @@ def label_report(profile, mm, roles, n_templates: int, sheets, dropped) -> Label
     return LabelReport(dropped_vertex=tuple((int(f), int(c)) for f, c in dropped["vertex"]),
                        dropped_edge=tuple((int(s), int(f)) for s, f in dropped["edge"]),
                        dropped_template=tuple(int(t) for t in dropped["template"]),
-                       vertex=vertex, edge=edge, seams_on_both_sides=both, template=template)
+                       vertex=vertex, edge=edge, seams_on_both_sides=both, template=template,
+                       vertex_points=points, vertex_on_tabs=len(dropped["on_tabs"]),
+                       unshown_vertex=tuple((int(f), int(c)) for f, c in dropped["unshown"]))
 
 
 def _label_notes(profile, labels: LabelReport) -> list[str]:
@@ -801,6 +861,11 @@ def _label_notes(profile, labels: LabelReport) -> list[str]:
         faces = len({f for f, _ in labels.dropped_vertex})
         notes.append(f"{v.dropped} of {v.total} vertex labels ({v.dropped_percent:.1f} %) on {faces} faces "
                      f"dropped: those corners have no room for {size} labels ({v.kept_percent:.1f} % kept)")
+    pts = labels.vertex_points
+    if v and v.dropped and pts is not None:
+        notes.append(f"{pts.kept} of {pts.total} corners ({pts.kept_percent:.1f} %) have a vertex label at their "
+                     f"point on the paper (in their corner, in another corner meeting there, or on a tab beside "
+                     f"it: {labels.vertex_on_tabs} labels on tabs); {pts.dropped} corners have none")
     e, both = labels.edge, labels.seams_on_both_sides
     if e and e.dropped and both is not None:
         notes.append(f"{e.dropped} of {e.total} seam-id copies ({e.dropped_percent:.1f} %) dropped where a "

@@ -442,15 +442,37 @@ def edge_options(texts: list[str], faces: np.ndarray, tri: np.ndarray, side: np.
                    np.take_along_axis(np.broadcast_to(mi, C.shape[:-1]).reshape(q, -1), order, axis=1))
 
 
-def tab_options(texts: list[str], polys: np.ndarray, refs: np.ndarray, keys: np.ndarray,
-                cfg: LabelsProfile, prio: int = 0) -> Options:
-    """Options of seam ids on their tabs, polys (t, 4, 2) convex, first two points on the seam:
-    text along the seam, in the middle of the room the tab leaves, sizes from the label size down."""
-    t = len(texts)
-    if t == 0:
-        return _empty()
+@dataclass(frozen=True, eq=False)
+class _TabRoom:
+    """Where a label's centre may go on each of t tabs, for S sizes and F heights across the tab:
+    c = a + x u + y nrm with lo <= x <= hi (mm along the seam from the tab's first point).
+
+    sizes : (S,); ang : (t,) text angle along the seam; off : (t, S, 4, 2) box offsets;
+    a, u, nrm : (t, 2) first point, along the seam, into the tab; length : (t,) of the seam side;
+    y : (t, S, F); lo, hi : (t, S, F); exists : (t, S, F) whether there is room at all."""
+
+    sizes: np.ndarray
+    ang: np.ndarray
+    off: np.ndarray
+    a: np.ndarray
+    u: np.ndarray
+    nrm: np.ndarray
+    length: np.ndarray
+    y: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    exists: np.ndarray
+
+
+#: heights across a tab a label is tried at: from hugging the seam (0) to hugging the far side (1)
+_TAB_HEIGHTS = np.array([0.5, 0.3, 0.7, 0.0, 1.0])
+
+
+def _tab_room(texts: list[str], polys: np.ndarray, cfg: LabelsProfile) -> _TabRoom:
+    """The room labels `texts` (text along the seam) have on tabs `polys` (t, 4, 2), convex,
+    first two points on the seam (see :class:`_TabRoom`)."""
     sizes = _sizes(cfg)
-    fr = np.array([0.5, 0.3, 0.7, 0.0, 1.0])
+    fr = _TAB_HEIGHTS
     m = cfg.margin
     n, na, valid = _inward_planes(polys)                               # (t, 4, 2), (t, 4)
     a = polys[:, 0]
@@ -482,20 +504,78 @@ def tab_options(texts: list[str], polys: np.ndarray, refs: np.ndarray, keys: np.
     hi = np.where(valid[:, None, None, :], hi, big).min(-1)
     exists = ((hi >= lo - _EPS) & np.isfinite(lo) & np.isfinite(hi) & (y_hi >= y_lo - _EPS)[..., None]
               & (ln > 0)[:, None, None])
-    X = np.where(exists, 0.5 * (lo + hi), 0.0)
-    C = a[:, None, None, :] + X[..., None] * u[:, None, None, :] + Y[..., None] * nrm[:, None, None, :]
-    boxes = C[..., None, :] + off[:, :, None]                         # (t, S, F, 4, 2)
-    si = np.arange(len(sizes))[None, :, None]
-    fi = np.arange(len(fr))[None, None, :]
+    return _TabRoom(sizes, ang, off, a, u, nrm, ln, Y, lo, hi, exists)
+
+
+def _tab_pick(room: _TabRoom, X: np.ndarray, exists: np.ndarray, polys: np.ndarray, cfg: LabelsProfile):
+    """Centres (t, c, 2), sizes (t, c), boxes (t, c, 4, 2) and ok (t, c) of the options at `X`
+    (t, S, F') along the seam, best first: larger sizes first, then the heights in order."""
+    t = len(X)
+    F = X.shape[2]
+    C = room.a[:, None, None, :] + X[..., None] * room.u[:, None, None, :]
+    C = C + room.y[..., None] * room.nrm[:, None, None, :]
+    boxes = C[..., None, :] + room.off[:, :, None]                    # (t, S, F', 4, 2)
+    si = np.arange(len(room.sizes))[None, :, None]
+    fi = np.arange(F)[None, None, :]
     score = np.where(exists, si * 10.0 + fi, np.inf).reshape(t, -1)
     order, ok = _best_first(score, _KEEP)
     Cf = np.take_along_axis(C.reshape(t, -1, 2), order[..., None], axis=1)
     Bf = np.take_along_axis(boxes.reshape(t, -1, 4, 2), order[..., None, None], axis=1)
-    Sf = np.take_along_axis(np.broadcast_to(S[:, :, None], C.shape[:-1]).reshape(t, -1), order, axis=1)
-    ok &= boxes_inside(Bf, polys, m)
+    S = np.broadcast_to(room.sizes[None, :, None], X.shape).reshape(t, -1)
+    Sf = np.take_along_axis(S, order, axis=1)
+    ok &= boxes_inside(Bf, polys, cfg.margin)
+    return Cf, Sf, Bf, ok
+
+
+def tab_options(texts: list[str], polys: np.ndarray, refs: np.ndarray, keys: np.ndarray,
+                cfg: LabelsProfile, prio: int = 0) -> Options:
+    """Options of seam ids on their tabs, polys (t, 4, 2) convex, first two points on the seam:
+    text along the seam, in the middle of the room the tab leaves, sizes from the label size down."""
+    t = len(texts)
+    if t == 0:
+        return _empty()
+    room = _tab_room(texts, polys, cfg)
+    X = np.where(room.exists, 0.5 * (room.lo + room.hi), 0.0)
+    Cf, Sf, Bf, ok = _tab_pick(room, X, room.exists, polys, cfg)
     return Options(list(texts), ["edge"] * t, np.full(t, -1, np.int64), np.asarray(refs, np.int64),
                    np.full(t, -1), np.asarray(keys, np.int64), np.full(t, prio), Cf[..., 0], Cf[..., 1], Sf,
-                   np.repeat(ang[:, None], Cf.shape[1], 1), Bf, ok)
+                   np.repeat(room.ang[:, None], Cf.shape[1], 1), Bf, ok)
+
+
+#: how far along its room a vertex label on a tab may sit from the end at its vertex (share of the room)
+_TAB_ENDS = np.array([0.0, 0.25])
+
+
+def tab_corner_options(texts: list[str], polys: np.ndarray, sides: np.ndarray, refs: np.ndarray,
+                       keys: np.ndarray, cfg: LabelsProfile) -> Options:
+    """Options of hex vertex labels on tabs `polys` (t, 4, 2) (convex, first two points on the seam),
+    each at the end of its tab where its vertex is: `sides` (t, 2, 2) the seam side the tab is on,
+    from the vertex to the side's other end (the tab's hinge may be shorter than the side). Text
+    along the seam, as near that end as the tab's slanted side lets it, then a quarter of the way
+    in; only nearer the vertex than the side's other end (so it reads as that vertex's while the
+    tab is glued), sizes from the label size down. `refs` : vertex indices."""
+    t = len(texts)
+    if t == 0:
+        return _empty()
+    room = _tab_room(texts, polys, cfg)
+    at, other = sides[:, 0], sides[:, 1]
+    end = np.linalg.norm(polys[:, 1] - at, axis=-1) < np.linalg.norm(polys[:, 0] - at, axis=-1)
+    at_end = end[:, None, None, None]
+    lam = np.where(at_end, 1.0 - _TAB_ENDS, _TAB_ENDS)                 # (t, 1, 1, E)
+    with np.errstate(invalid="ignore"):                                # no room: lo, hi infinite
+        X = room.lo[..., None] + lam * (room.hi - room.lo)[..., None]  # (t, S, F, E)
+    exists = room.exists[..., None] & np.isfinite(X)
+    X = np.where(exists, X, 0.0)
+    # ends first, then heights: (t, S, E, F) flattened to (t, S, E*F)
+    X = X.transpose(0, 1, 3, 2).reshape(t, len(room.sizes), -1)
+    exists = exists.transpose(0, 1, 3, 2).reshape(X.shape)
+    room = _TabRoom(room.sizes, room.ang, room.off, room.a, room.u, room.nrm, room.length,
+                    np.tile(room.y, (1, 1, len(_TAB_ENDS))), room.lo, room.hi, room.exists)
+    Cf, Sf, Bf, ok = _tab_pick(room, X, exists, polys, cfg)
+    ok &= np.linalg.norm(Cf - at[:, None], axis=-1) <= np.linalg.norm(Cf - other[:, None], axis=-1)
+    return Options(list(texts), ["vertex"] * t, np.full(t, -1, np.int64), np.asarray(refs, np.int64),
+                   np.full(t, -1), np.asarray(keys, np.int64), np.full(t, 3), Cf[..., 0], Cf[..., 1], Sf,
+                   np.repeat(room.ang[:, None], Cf.shape[1], 1), Bf, ok)
 
 
 def template_options(text: str, faces: np.ndarray, tri: np.ndarray, cfg: LabelsProfile, ref: int,
@@ -788,15 +868,23 @@ SEARCH_BUDGET = 400 * SEARCH_NODES
 
 def choose(opts: Options, gap: float, small: float | None = None,
            search: int = SEARCH_BUDGET) -> tuple[list[Label], np.ndarray]:
-    """Pick one option per label so that labels sharing a face (or tab) stay `gap` apart.
+    """Pick one option per label so that labels sharing a face (or tab) stay `gap` apart
+    (:func:`choose_picks`). Returns the labels and the rows (into `opts`) of the labels dropped
+    for want of room."""
+    pick = choose_picks(opts, gap, small, search)
+    return labels_of(opts, pick), np.nonzero(pick < 0)[0]
+
+
+def choose_picks(opts: Options, gap: float, small: float | None = None,
+                 search: int = SEARCH_BUDGET) -> np.ndarray:
+    """The option (n,) each label of `opts` takes, -1 where it is dropped.
 
     Labels are taken in order of `prio` within each face, every face at once: the
     first label of every face, then the second, and so on; each takes its first
     option clear of those placed before it. Where that drops labels, the face is
     tried again (see :func:`_retry`), with every label at cap height `small` (the
     minimum) and in other orders, and then searched exactly (:func:`_search`, at most
-    `search` nodes in all; 0: no search). Returns the labels and the rows (into
-    `opts`) of the labels dropped for want of room."""
+    `search` nodes in all; 0: no search)."""
     pick = _greedy(opts.key, opts.prio, opts.ok, opts.boxes, gap)
     if len(opts):
         lost_keys = np.unique(opts.key[(pick < 0) & opts.ok.any(axis=1)])
@@ -805,6 +893,11 @@ def choose(opts: Options, gap: float, small: float | None = None,
             sub = opts.take(rows)
             again = _retry(sub, pick[rows], gap, small)
             pick[rows] = _search(sub, again, gap, search) if search > 0 else again
+    return pick
+
+
+def labels_of(opts: Options, pick: np.ndarray) -> list[Label]:
+    """The labels of `opts` at their picked options (`pick` (n,), -1: dropped)."""
     labels = []
     for i in np.nonzero(pick >= 0)[0]:
         j = pick[i]
@@ -812,4 +905,105 @@ def choose(opts: Options, gap: float, small: float | None = None,
                             size=float(opts.size[i, j]), angle=float(opts.angle[i, j]), role=opts.role[i],
                             anchor="middle", ambiguous=reads_upside_down(opts.text[i]), face=int(opts.face[i]),
                             ref=int(opts.ref[i])))
-    return labels, np.nonzero(pick < 0)[0]
+    return labels
+
+
+# --- paper points: one vertex label identifies every corner that meets at its point on the paper
+
+#: mm: corners of one vertex this close on a sheet are one paper point (a template's faces
+#: share their unfolded points exactly; this only absorbs rounding)
+POINT_TOLERANCE = 1e-4
+
+
+def paper_points(vertex_ids: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(n,) int64: the same id for corners of the same vertex at the same point of one sheet.
+
+    vertex_ids : (n,) int mesh vertex of each corner; points : (n, 2) float64 mm on the sheet.
+    Corners of one vertex meet at one point where the template folds around it; where a cut
+    runs through the vertex they lie at two or more points (or on two templates) and need a
+    label each."""
+    if not len(vertex_ids):
+        return np.zeros(0, np.int64)
+    q = np.round(np.asarray(points, np.float64) / POINT_TOLERANCE).astype(np.int64)
+    rows = np.column_stack([np.asarray(vertex_ids, np.int64), q])
+    _, inv = np.unique(rows, axis=0, return_inverse=True)
+    return inv.reshape(-1).astype(np.int64)
+
+
+def _point_score(opts: Options, rows: np.ndarray, kept: np.ndarray, point: np.ndarray,
+                 elsewhere: np.ndarray) -> float:
+    """What filling one face with `kept` (bool over `rows`) is worth: seam ids and template
+    numbers as :data:`_WEIGHT` says, and one for each paper point its corner labels show that no
+    label outside the face shows (`elsewhere` (points,) bool)."""
+    w = sum(_WEIGHT.get(opts.role[r], 1.0) for r, k in zip(rows.tolist(), kept.tolist())
+            if k and opts.role[r] != "vertex")
+    shown = {int(point[r]) for r, k in zip(rows.tolist(), kept.tolist()) if k and point[r] >= 0}
+    return w + sum(1 for p in shown if not elsewhere[p])
+
+
+def share_points(opts: Options, pick: np.ndarray, point: np.ndarray, gap: float,
+                 small: float | None = None) -> np.ndarray:
+    """Picks (n,) where faces that dropped labels are filled again without the corner labels whose
+    paper point a label in another face already shows (its vertex is identified there for every
+    corner meeting at that point), so that their room goes to the corners, seam ids that still lack
+    one. `point` : (n,) paper point of each vertex label (:func:`paper_points`), -1 for other labels.
+
+    A face is refilled only when that shows more (seam ids first, then paper points shown by no
+    other face's label); faces are taken in turn, each judged against the labels as they are then,
+    so a point never loses its last label."""
+    pick = pick.copy()
+    if not len(opts):
+        return pick
+    n_points = int(point.max()) + 1 if (point >= 0).any() else 0
+    if n_points == 0:
+        return pick
+    vertex = point >= 0
+    count = np.bincount(point[vertex & (pick >= 0)], minlength=n_points)
+    short = np.unique(opts.key[(pick < 0) & opts.ok.any(axis=1) & (opts.key >= 0)])
+    order = np.argsort(opts.key, kind="stable")
+    keys = opts.key[order]
+    for f in short.tolist():
+        rows = order[np.searchsorted(keys, f):np.searchsorted(keys, f, side="right")]
+        mine = np.zeros(n_points, np.int64)
+        own = rows[vertex[rows] & (pick[rows] >= 0)]
+        np.add.at(mine, point[own], 1)
+        elsewhere = (count - mine) > 0
+        spare = vertex[rows] & elsewhere[np.maximum(point[rows], 0)]
+        if not spare.any():
+            continue
+        keep_rows = rows[~spare]
+        again = choose_picks(opts.take(keep_rows), gap, small)
+        new = np.full(len(rows), -1, np.int64)
+        new[~spare] = again
+        if _point_score(opts, rows, new >= 0, point, elsewhere) <= _point_score(opts, rows, pick[rows] >= 0,
+                                                                               point, elsewhere):
+            continue
+        np.subtract.at(count, point[own], 1)
+        pick[rows] = new
+        now = rows[vertex[rows] & (new >= 0)]
+        np.add.at(count, point[now], 1)
+    return pick
+
+
+def place_on_tabs(cands: Options, point: np.ndarray, shown: np.ndarray, taken: dict[int, list[np.ndarray]],
+                  gap: float) -> np.ndarray:
+    """Picks (n,) of vertex labels on tabs (:func:`tab_corner_options`) for paper points no label
+    shows yet: candidates in turn, each point labelled once, each label clear by `gap` of the
+    boxes already on its tab (`taken`: tab key -> boxes (4, 2), updated).
+
+    point : (n,) the paper point each candidate would show; shown : (points,) bool, points
+    already shown (updated)."""
+    pick = np.full(len(cands), -1, np.int64)
+    for i in range(len(cands)):
+        p = int(point[i])
+        if shown[p]:
+            continue
+        there = taken.get(int(cands.key[i]), [])
+        for j in np.nonzero(cands.ok[i])[0]:
+            box = cands.boxes[i, j]
+            if not there or boxes_apart(box[None], np.array(there), gap).all():
+                pick[i] = j
+                shown[p] = True
+                taken.setdefault(int(cands.key[i]), []).append(box)
+                break
+    return pick

@@ -250,6 +250,11 @@ class LabelReport:
     dropped_template : templates whose number found no room
     vertex, edge, template : kept / total of each kind; None when the profile does not print it
     seams_on_both_sides : seams whose id is printed on every side (None without seam ids)
+    vertex_points : face corners with a vertex label at their paper point: in their own corner, in
+      another face's corner at the same point of the template (the faces fold around it there), or
+      on a tab beside it; of the same total as `vertex` (None without vertex labels)
+    vertex_on_tabs : vertex labels printed on tabs (not counted in `vertex`, which counts corners)
+    unshown_vertex : (face, corner) of each corner no label identifies at its paper point
     """
 
     dropped_vertex: tuple[tuple[int, int], ...] = ()
@@ -259,6 +264,9 @@ class LabelReport:
     edge: LabelShare | None = None
     seams_on_both_sides: LabelShare | None = None
     template: LabelShare | None = None
+    vertex_points: LabelShare | None = None
+    vertex_on_tabs: int = 0
+    unshown_vertex: tuple[tuple[int, int], ...] = ()
 
     @property
     def n_dropped(self) -> int:
@@ -274,7 +282,10 @@ class LabelReport:
         """The net JSON's ``labels_kept``: one entry per kind the profile prints."""
         kinds = (("vertex", self.vertex), ("edge", self.edge), ("seams_on_both_sides", self.seams_on_both_sides),
                  ("template", self.template))
-        return {name: share.to_json() for name, share in kinds if share is not None}
+        out = {name: share.to_json() for name, share in kinds if share is not None}
+        if self.vertex_points is not None:
+            out["vertex_points"] = {**self.vertex_points.to_json(), "on_tabs": self.vertex_on_tabs}
+        return out
 
 
 @dataclass(frozen=True)
