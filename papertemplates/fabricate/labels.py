@@ -949,7 +949,8 @@ def share_points(opts: Options, pick: np.ndarray, point: np.ndarray, gap: float,
     one. `point` : (n,) paper point of each vertex label (:func:`paper_points`), -1 for other labels.
 
     A face is refilled only when that shows more (seam ids first, then paper points shown by no
-    other face's label); faces are taken in turn, each judged against the labels as they are then,
+    other face's label) and prints no fewer corner labels (the corners given up go back where the
+    room left allows); faces are taken in turn, each judged against the labels as they are then,
     so a point never loses its last label."""
     pick = pick.copy()
     if not len(opts):
@@ -975,8 +976,19 @@ def share_points(opts: Options, pick: np.ndarray, point: np.ndarray, gap: float,
         again = choose_picks(opts.take(keep_rows), gap, small)
         new = np.full(len(rows), -1, np.int64)
         new[~spare] = again
-        if _point_score(opts, rows, new >= 0, point, elsewhere) <= _point_score(opts, rows, pick[rows] >= 0,
-                                                                               point, elsewhere):
+        # the corners given up still go where the room left allows (so fewer are printed only where needed)
+        taken = [opts.boxes[r, j] for r, j in zip(rows.tolist(), new.tolist()) if j >= 0]
+        for q in np.nonzero(spare)[0][np.argsort(opts.prio[rows[spare]], kind="stable")].tolist():
+            r = int(rows[q])
+            for j in np.nonzero(opts.ok[r])[0].tolist():
+                if not taken or boxes_apart(opts.boxes[r, j][None], np.array(taken), gap).all():
+                    new[q] = j
+                    taken.append(opts.boxes[r, j])
+                    break
+        before, after = pick[rows] >= 0, new >= 0
+        # more shown, and no fewer corner labels printed: neither count the report gives goes down
+        if (_point_score(opts, rows, after, point, elsewhere) <= _point_score(opts, rows, before, point, elsewhere)
+                or (after & vertex[rows]).sum() < (before & vertex[rows]).sum()):
             continue
         np.subtract.at(count, point[own], 1)
         pick[rows] = new
