@@ -206,7 +206,7 @@ def test_vertex_labels_read_back_in_their_corners(printed):
     kept = 0
     for s in result.fabrication.sheets:
         for lab in s.labels:
-            if lab.role != "vertex":
+            if lab.role != "vertex" or lab.face < 0:          # those on tabs: test_paper_points_read_back
                 continue
             si, tri = face_at[lab.face]
             corner = int(np.argmin(np.linalg.norm(tri - [lab.x, lab.y], axis=1)))
@@ -218,3 +218,56 @@ def test_vertex_labels_read_back_in_their_corners(printed):
     assert share["total"] == 3 * result.mesh.n_faces
     assert share["kept"] == kept
     assert kept >= least * share["total"]
+
+
+def _point_key(v: int, p) -> tuple:
+    return (int(v), round(float(p[0]), 3), round(float(p[1]), 3))
+
+
+def test_paper_points_read_back(printed):
+    """Every corner the JSON counts as identified at its paper point (``labels_kept.vertex_points``)
+    has its vertex's hex label printed there, read back from the PDF: in the corner of a face meeting
+    at that point (inside the face, nearest that corner), or on a tab whose seam side ends there
+    (inside the tab, nearer that end than the side's other end); and the count is the JSON's."""
+    name, result, data, sheets = printed
+    mm = result.mesh
+    least = CASES[name][3]
+    shown = 0
+    for s in result.fabrication.sheets:
+        texts: dict[str, list[np.ndarray]] = {}
+        for text, x, y, _, _ in sheets[s.index]:
+            texts.setdefault(text, []).append(np.array([x, y]))
+        pts = {int(f): p for t in s.templates for f, p in zip(t.faces, t.points)}
+        where: dict[tuple, list] = {}              # paper point -> (polygon, its end there, the other end)
+        for f, tri in pts.items():
+            for c in range(3):
+                where.setdefault(_point_key(mm.faces[f, c], tri[c]), []).append((tri, tri[c], None))
+        for t in s.tabs:
+            k = int(np.nonzero(mm.face_edges[t.face] == t.edge)[0][0])
+            tri = pts[t.face]
+            for corner, far in ((k, (k + 1) % 3), ((k + 1) % 3, k)):
+                where.setdefault(_point_key(mm.faces[t.face, corner], tri[corner]), []).append(
+                    (t.polygon, tri[corner], tri[far]))
+        for key, places in where.items():
+            hits = texts.get(f"{key[0]:X}", [])
+            corners = sum(1 for _, _, far in places if far is None)
+            ok = False
+            for poly, at, far in places:
+                for q in hits:
+                    if not _inside(q, poly):
+                        continue
+                    if far is None:                  # in a face: nearest this corner of it
+                        ok = int(np.argmin(np.linalg.norm(poly - q, axis=1))) == int(
+                            np.argmin(np.linalg.norm(poly - at, axis=1)))
+                    else:                            # on a tab: nearer the vertex's end
+                        ok = bool(np.linalg.norm(q - at) <= np.linalg.norm(q - far))
+                    if ok:
+                        break
+                if ok:
+                    break
+            shown += corners if ok else 0
+    share = data["labels_kept"]["vertex_points"]
+    assert share["total"] == 3 * mm.n_faces
+    assert shown == share["kept"], (shown, share)
+    assert share["kept"] >= data["labels_kept"]["vertex"]["kept"]
+    assert share["kept"] >= least * share["total"]
