@@ -3,6 +3,7 @@
     python benchmarks/bench_simplify.py [--height 200mm] [--faces auto] [--profile a4-print] [MESH ...]
     python benchmarks/bench_simplify.py --sweep 150,200,300,450,600,900 [MESH ...]
     python benchmarks/bench_simplify.py --collapse [--height 200mm] [MESH ...]
+    python benchmarks/bench_simplify.py --bounds 0.9,0.98,1.2,1.6 [--height 200mm] [MESH ...]
 
 For each mesh: the whole command as a user runs it (load, simplify, unfold, tabs, labels,
 layout, writing the PDF, the SVGs, the JSON and NAME-simplified.obj into a temporary
@@ -20,6 +21,14 @@ distance), what it made (faces, collapses / flips / vertex moves, share of corne
 beside a seam id with the faces laid flat), its processor time and auto's whole choice's, the rule
 taken, and the result's shape error twice: the reported measure (60 000 points a surface) and
 trimesh's exact closest points (every vertex and 60 000 samples of each surface, both ways).
+
+With ``--bounds``: auto's third rule run to the end (it does not give up) within each bound (% of
+the height) instead of 0.9 %, then a fabrication of what it made (fab's optimizer; set
+PAPERTEMPLATES_OPTIMIZE_STEPS to fix its steps): faces, shape error (60 000 points a surface),
+the collapse's own share of corners with room beside a seam id, then from the fabrication the
+vertex labels printed in their own corner, the corners with a label at their paper point (in any
+corner meeting there or on a tab beside it), the labels on tabs, seam-id copies, seams with their
+id on both sides, templates, and the collapse's processor seconds.
 
 With ``--sweep``: for each face count, the library's steps instead of the command (holes
 closed, :func:`papertemplates.simplify.simplify`, then the same mesh relaxed by
@@ -149,6 +158,52 @@ def collapse_table(paths: list[Path], profile_name: str, height: str) -> None:
               f"| {100 * worst * factor / extent:.2f} |", flush=True)
 
 
+def bounds_table(paths: list[Path], bounds: list[float], profile_name: str, height: str) -> None:
+    """The --bounds table (see the module)."""
+    import papertemplates.fabricate.faces as faces_mod
+    from papertemplates.config import load_profile
+    from papertemplates.fabricate.build import fabricate
+    from papertemplates.fabricate.faces import _extent, choose_faces
+    from papertemplates.fabricate.scale import model_scale, scaled_mesh
+    from papertemplates.mesh import load_mesh
+    from papertemplates.simplify import close_holes, shape_error
+
+    prof = load_profile(profile_name, [f"model.height={height}", "model.faces=auto"])
+    fab_prof = load_profile(profile_name, [f"model.height={height}"])
+    print(f"profile {profile_name}, model.height={height}; the collapse within each bound, never giving up")
+    print("| mesh | bound | faces | shape error max / mean % | corners with room beside a seam id (collapse) "
+          "| vertex labels in their corner | corners with a label at their paper point | labels on tabs "
+          "| seam-id copies | seams with id on both sides | templates | collapse CPU s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    saved = (faces_mod.BOUND_SHARE, faces_mod.BOUNDED_SHARE)
+    try:
+        faces_mod.BOUNDED_SHARE = 0.0                  # run to the end: what each bound allows
+        for path in paths:
+            closed = close_holes(load_mesh(path)).mesh
+            for b in bounds:
+                faces_mod.BOUND_SHARE = b / faces_mod.SHAPE_AIM
+                _, cand = choose_faces(closed, prof)
+                if cand.bounded is None:
+                    print(f"| {path.stem} | {b:g} % | not tried | | | | | | | | | |", flush=True)
+                    continue
+                simp, col = cand.bounded
+                m = simp.mesh
+                factor = model_scale(m, prof.model, prof.source)
+                extent, _ = _extent(scaled_mesh(m, factor), prof)
+                e = shape_error(closed, m, 60_000, k=4).scaled(factor)
+                with contextlib.redirect_stdout(io.StringIO()):
+                    res = fabricate(m, fab_prof)
+                lab = res.stats.labels
+                n_t = sum(len(sh.templates) for sh in res.fabrication.sheets)
+                err = f"{100 * e.max / extent:.2f} / {100 * e.mean / extent:.2f}"
+                print(f"| {path.stem} | {b:g} % | {m.n_faces} | {err} | {100 * col.share:.1f} % "
+                      f"| {lab.vertex.kept_percent:.1f} % | {lab.vertex_points.kept_percent:.1f} % "
+                      f"| {lab.vertex_on_tabs} | {lab.edge.kept_percent:.1f} % "
+                      f"| {lab.seams_on_both_sides.kept_percent:.1f} % | {n_t} | {col.cpu_seconds:.1f} |", flush=True)
+    finally:
+        faces_mod.BOUND_SHARE, faces_mod.BOUNDED_SHARE = saved
+
+
 def _start_mesh(cand, chosen: int, faces: int):
     """The decimation the collapse started from (made again as get_bounded makes it)."""
     from papertemplates.simplify import ATTEMPTS, simplify
@@ -172,7 +227,13 @@ def main() -> None:
     ap.add_argument("--faces", default="auto", help="--faces value (default auto)")
     ap.add_argument("--sweep", help="face counts, comma-separated: the library table instead of fab")
     ap.add_argument("--collapse", action="store_true", help="auto's third rule step by step instead of fab")
+    ap.add_argument("--bounds", help="bounds in % of the height, comma-separated: the collapse run to the end "
+                                     "within each, then fabricated")
     args = ap.parse_args()
+    if args.bounds:
+        bounds_table([Path(n) if Path(n).exists() else DATA / n for n in (args.meshes or MESHES[1:2])],
+                     [float(b) for b in args.bounds.split(",")], args.profile, args.height)
+        return
     if args.collapse:
         collapse_table([Path(n) if Path(n).exists() else DATA / n for n in (args.meshes or MESHES[:2])],
                        args.profile, args.height)
@@ -182,9 +243,10 @@ def main() -> None:
         sweep(paths, [int(c) for c in args.sweep.split(",")], args.profile, args.height)
         return
     print(f"profile {args.profile}, model.height={args.height}, --faces {args.faces}")
-    print("| mesh | faces | shape error max / mean (% of height) | vertex labels kept | seam ids kept "
-          "| templates | EPM islands | sheets | whole fab s (CPU s, load) | auto rule | check |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| mesh | faces | shape error max / mean (% of height) | vertex labels kept | corners with a label at "
+          "their paper point | seam ids kept | seams with id on both sides | templates | EPM islands | sheets "
+          "| whole fab s (CPU s, load) | auto rule | check |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in args.meshes or MESHES:
         path = Path(name) if Path(name).exists() else DATA / name
         with tempfile.TemporaryDirectory() as out:
@@ -209,9 +271,13 @@ def main() -> None:
         dropped = data["dropped_labels"]
         copies = sum(len(seam["faces"]) for seam in data["seams"])
         v_kept = 1 - len(dropped["vertex"]) / (3 * faces)
+        points = data["labels_kept"]["vertex_points"]
+        both = data["labels_kept"]["seams_on_both_sides"]
         s_kept = 1 - len(dropped["edge"]) / copies if copies else 1.0
         print(f"| {path.stem} | {s['original_faces']} -> {faces} | {e['max_percent']:.2f} / {e['mean_percent']:.2f} "
-              f"({e['max_mm']:.1f} / {e['mean_mm']:.2f} mm) | {100 * v_kept:.1f} % | {100 * s_kept:.1f} % "
+              f"({e['max_mm']:.1f} / {e['mean_mm']:.2f} mm) | {100 * v_kept:.1f} % "
+              f"| {points['kept_percent']:.1f} % ({points['on_tabs']} on tabs) | {100 * s_kept:.1f} % "
+              f"| {both['kept_percent']:.1f} % "
               f"| {len(data['templates'])} | {epm} | {len(data['sheets'])} | {seconds:.1f} ({cpu:.1f}, {load:.1f}) "
               f"| {_rule(log.getvalue())} | {'OK' if check == 0 else 'FAIL'} |", flush=True)
 

@@ -188,7 +188,7 @@ def test_labels_report_counts_what_was_printed():
     rep = result.stats.labels
     labs = [lab for s in result.fabrication.sheets for lab in s.labels]
     assert rep.vertex is not None and rep.vertex.total == 3 * result.mesh.n_faces
-    assert rep.vertex.kept == sum(lab.role == "vertex" for lab in labs)
+    assert rep.vertex.kept == sum(lab.role == "vertex" and lab.face >= 0 for lab in labs)   # not those on tabs
     assert rep.edge is not None and rep.edge.kept == sum(lab.role == "edge" for lab in labs)
     assert rep.n_dropped == len(rep.dropped_vertex) + len(rep.dropped_edge) + len(rep.dropped_template)
 
