@@ -950,51 +950,68 @@ def share_points(opts: Options, pick: np.ndarray, point: np.ndarray, gap: float,
 
     A face is refilled only when that shows more (seam ids first, then paper points shown by no
     other face's label) and prints no fewer corner labels (the corners given up go back where the
-    room left allows); faces are taken in turn, each judged against the labels as they are then,
-    so a point never loses its last label."""
+    room left allows). Faces are refilled in rounds of faces that share no paper point (one call of
+    the placer a round), each judged against the labels as they are then, so a point never loses
+    its last label."""
     pick = pick.copy()
-    if not len(opts):
+    if not len(opts) or not (point >= 0).any():
         return pick
-    n_points = int(point.max()) + 1 if (point >= 0).any() else 0
-    if n_points == 0:
-        return pick
+    n_points = int(point.max()) + 1
     vertex = point >= 0
-    count = np.bincount(point[vertex & (pick >= 0)], minlength=n_points)
-    short = np.unique(opts.key[(pick < 0) & opts.ok.any(axis=1) & (opts.key >= 0)])
     order = np.argsort(opts.key, kind="stable")
     keys = opts.key[order]
-    for f in short.tolist():
-        rows = order[np.searchsorted(keys, f):np.searchsorted(keys, f, side="right")]
-        mine = np.zeros(n_points, np.int64)
-        own = rows[vertex[rows] & (pick[rows] >= 0)]
-        np.add.at(mine, point[own], 1)
-        elsewhere = (count - mine) > 0
-        spare = vertex[rows] & elsewhere[np.maximum(point[rows], 0)]
-        if not spare.any():
+    todo = np.unique(opts.key[(pick < 0) & opts.ok.any(axis=1) & (opts.key >= 0)]).tolist()
+    rows_of = {f: order[np.searchsorted(keys, f):np.searchsorted(keys, f, side="right")] for f in todo}
+    while todo:
+        count = np.bincount(point[vertex & (pick >= 0)], minlength=n_points)
+        used = np.zeros(n_points, bool)
+        batch, later = [], []
+        for f in todo:
+            rows = rows_of[f]
+            pts = point[rows[vertex[rows]]]
+            if used[pts].any():
+                later.append(f)                      # shares a point with a face of this round
+                continue
+            used[pts] = True
+            own = rows[vertex[rows] & (pick[rows] >= 0)]
+            mine = np.zeros(n_points, np.int64)
+            np.add.at(mine, point[own], 1)
+            elsewhere = (count - mine) > 0
+            spare = vertex[rows] & elsewhere[np.maximum(point[rows], 0)]
+            if spare.any():
+                batch.append((f, rows, spare, elsewhere))
+        todo = later
+        if not batch:
             continue
-        keep_rows = rows[~spare]
-        again = choose_picks(opts.take(keep_rows), gap, small)
-        new = np.full(len(rows), -1, np.int64)
-        new[~spare] = again
-        # the corners given up still go where the room left allows (so fewer are printed only where needed)
-        taken = [opts.boxes[r, j] for r, j in zip(rows.tolist(), new.tolist()) if j >= 0]
-        for q in np.nonzero(spare)[0][np.argsort(opts.prio[rows[spare]], kind="stable")].tolist():
-            r = int(rows[q])
-            for j in np.nonzero(opts.ok[r])[0].tolist():
-                if not taken or boxes_apart(opts.boxes[r, j][None], np.array(taken), gap).all():
-                    new[q] = j
-                    taken.append(opts.boxes[r, j])
-                    break
-        before, after = pick[rows] >= 0, new >= 0
-        # more shown, and no fewer corner labels printed: neither count the report gives goes down
-        if (_point_score(opts, rows, after, point, elsewhere) <= _point_score(opts, rows, before, point, elsewhere)
-                or (after & vertex[rows]).sum() < (before & vertex[rows]).sum()):
-            continue
-        np.subtract.at(count, point[own], 1)
-        pick[rows] = new
-        now = rows[vertex[rows] & (new >= 0)]
-        np.add.at(count, point[now], 1)
+        keep_rows = np.concatenate([rows[~spare] for _, rows, spare, _ in batch])
+        again = np.full(len(opts), -1, np.int64)
+        again[keep_rows] = choose_picks(opts.take(keep_rows), gap, small)
+        for _, rows, spare, elsewhere in batch:
+            new = again[rows]
+            _add_back(opts, rows, spare, new, gap)
+            before, after = pick[rows] >= 0, new >= 0
+            # more shown, and no fewer corner labels printed: neither count the report gives goes down
+            if (_point_score(opts, rows, after, point, elsewhere)
+                    > _point_score(opts, rows, before, point, elsewhere)
+                    and (after & vertex[rows]).sum() >= (before & vertex[rows]).sum()):
+                pick[rows] = new
     return pick
+
+
+def _add_back(opts: Options, rows: np.ndarray, spare: np.ndarray, new: np.ndarray, gap: float) -> None:
+    """The corners a refilled face gave up (`spare` over `rows`) put back into `new` (its picks,
+    updated) where the room left allows, in their order."""
+    taken = [opts.boxes[r, j] for r, j in zip(rows.tolist(), new.tolist()) if j >= 0]
+    for q in np.nonzero(spare)[0][np.argsort(opts.prio[rows[spare]], kind="stable")].tolist():
+        r = int(rows[q])
+        cols = np.nonzero(opts.ok[r])[0]
+        if not len(cols):
+            continue
+        free = (boxes_apart(opts.boxes[r, cols][:, None], np.array(taken)[None], gap).all(axis=1)
+                if taken else np.ones(len(cols), bool))
+        if free.any():
+            new[q] = int(cols[np.argmax(free)])
+            taken.append(opts.boxes[r, new[q]])
 
 
 def place_on_tabs(cands: Options, point: np.ndarray, shown: np.ndarray, taken: dict[int, list[np.ndarray]],
@@ -1011,11 +1028,13 @@ def place_on_tabs(cands: Options, point: np.ndarray, shown: np.ndarray, taken: d
         if shown[p]:
             continue
         there = taken.get(int(cands.key[i]), [])
-        for j in np.nonzero(cands.ok[i])[0]:
-            box = cands.boxes[i, j]
-            if not there or boxes_apart(box[None], np.array(there), gap).all():
-                pick[i] = j
-                shown[p] = True
-                taken.setdefault(int(cands.key[i]), []).append(box)
-                break
+        cols = np.nonzero(cands.ok[i])[0]
+        if not len(cols):
+            continue
+        free = (boxes_apart(cands.boxes[i, cols][:, None], np.array(there)[None], gap).all(axis=1)
+                if there else np.ones(len(cols), bool))
+        if free.any():
+            pick[i] = int(cols[np.argmax(free)])
+            shown[p] = True
+            taken.setdefault(int(cands.key[i]), []).append(cands.boxes[i, pick[i]])
     return pick
