@@ -236,3 +236,41 @@ def test_corners_identified_at_their_paper_point(sheets):
         # its 3 mm faces: many corners have no room of their own, most of them share a point with one that has
         assert rep.vertex_points.kept_percent >= rep.vertex.kept_percent + 10
         assert rep.vertex_on_tabs > 0
+
+
+def test_paper_points_join_one_vertex_at_one_place_only():
+    from papertemplates.fabricate.labels import paper_points
+
+    ids = np.array([7, 7, 7, 8, 7])
+    pts = np.array([[1.0, 2.0], [1.0 + 1e-7, 2.0], [5.0, 2.0], [1.0, 2.0], [1.0, 2.0]])
+    got = paper_points(ids, pts)
+    # the same vertex at the same point is one point; elsewhere (a cut through it) or another vertex is not
+    assert got[0] == got[1] == got[4]
+    assert len({got[0], got[2], got[3]}) == 3
+
+
+def test_vertex_labels_on_a_tab_sit_at_the_vertex_end_inside_by_the_margin():
+    from papertemplates.fabricate.labels import tab_corner_options
+
+    cfg = LabelsProfile()
+    # a 14 mm seam side from (0, 0) to (14, 0), its tab below it (y up here; the sides slant 45 degrees)
+    tab = np.array([[0.5, 0.0], [13.5, 0.0], [9.5, -4.0], [4.5, -4.0]])
+    side = np.array([[0.0, 0.0], [14.0, 0.0]])
+    polys = np.stack([tab, tab[[1, 0, 3, 2]]])           # the same tab listed from either end
+    sides = np.stack([side, side])                       # both labels name the vertex at (0, 0)
+    opts = tab_corner_options(["1A", "1A"], polys, sides, np.array([26, 26]), np.array([-1, -1]), cfg)
+    assert opts.fits().all()
+    for i in range(2):
+        for j in np.nonzero(opts.ok[i])[0]:
+            box = Polygon(opts.boxes[i, j])
+            assert _shrunk(tab, cfg.margin).contains(box)
+            c = np.array([opts.cx[i, j], opts.cy[i, j]])
+            assert np.linalg.norm(c - side[0]) <= np.linalg.norm(c - side[1])       # reads as that vertex's
+    # the same options whichever end the tab is listed from
+    assert np.allclose(opts.cx, opts.cx[[1, 0]]) and np.allclose(opts.cy, opts.cy[[1, 0]])
+    # at the smallest size a label gets nearer the vertex's end than the tab's middle (7 mm)
+    small = opts.ok[0] & (opts.size[0] <= cfg.min_size + 1e-9)
+    assert small.any() and opts.cx[0][small].min() < 6.0
+    # a tab too shallow for a 2 mm label with its margins holds none
+    low = np.array([[[0.5, 0.0], [13.5, 0.0], [12.0, -2.5], [2.0, -2.5]]])
+    assert not tab_corner_options(["1A"], low, side[None], np.array([26]), np.array([-1]), cfg).fits().any()
