@@ -750,6 +750,7 @@ def _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_plac
     pick = choose_picks(opts, gap, cfg.min_size)
     point = np.full(len(opts), -1, np.int64)
     on_tabs: list[Label] = []
+    tab_points = np.zeros(0, np.int64)
     if cfg.vertex and len(faces):
         vrows = np.nonzero(np.array(opts.role) == "vertex")[0]
         point[vrows] = paper_points(opts.ref[vrows], tri[opts.face[vrows], opts.corner[vrows]])
