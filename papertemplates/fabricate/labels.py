@@ -16,6 +16,11 @@ Several angles (along either side of the corner, along the bisector, across it)
 and sizes give each label its options, best first; a label takes the first
 option that keeps clear of the labels placed before it in the same face.
 
+One vertex label names its vertex for every corner meeting at its point on the paper (a
+template folds around the vertex there): :func:`share_points` lets crowded faces give up corners
+another face's label already shows, and :func:`tab_corner_options` / :func:`place_on_tabs` put
+labels for points still unshown on a tab beside them, at the tab's end at the vertex.
+
 Sizes are cap heights in mm. Text widths are Helvetica's advance widths
 (``reportlab.pdfbase.pdfmetrics.stringWidth``), which is what the PDF writer
 sets labels in and centres them by. A box spans the advance width and the cap
