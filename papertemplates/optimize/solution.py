@@ -80,9 +80,10 @@ class Solution:
         self.short_fold_total = 0
         self._journal: _Journal | None = None
         self._outer: list[_Journal] = []
-        #: :func:`hull_waste` per piece id, and the ids changed since (recomputed when read)
+        #: :func:`hull_waste` of the live pieces measured since they last changed, filled only
+        #: when :attr:`hull_waste` is read (nothing reads it while ``search.COMPACT_WEIGHT`` is 0);
+        #: a change drops its piece's entry, so it never holds more than the live pieces
         self._waste: dict[int, float] = {}
-        self._stale: set[int] = set()
         for p in pieces:
             self._attach(p)
 
@@ -102,11 +103,13 @@ class Solution:
 
     @property
     def hull_waste(self) -> float:
-        """Sum of :func:`hull_waste` over the pieces (sheets); only changed pieces are measured again."""
-        for pid in self._stale:
-            self._waste[pid] = hull_waste(self.pieces[pid])
-        self._stale.clear()
-        return sum(self._waste[pid] for pid in sorted(self._waste))
+        """Sum of :func:`hull_waste` over the pieces (sheets); only pieces changed since the last
+        read are measured again."""
+        waste = self._waste
+        for pid in self.pieces:
+            if pid not in waste:
+                waste[pid] = hull_waste(self.pieces[pid])
+        return sum(waste[pid] for pid in sorted(waste))
 
     def neighbours(self, pid: int) -> set[int]:
         """Ids of pieces sharing an edge with piece `pid`."""
@@ -129,7 +132,6 @@ class Solution:
             self.owner[f] = pid
         self.fold_total += piece.fold_length
         self.short_fold_total += piece.short_folds
-        self._stale.add(pid)
         if self._journal is not None:
             self._journal.added.append(pid)
         return pid
@@ -145,7 +147,6 @@ class Solution:
         self.fold_total -= piece.fold_length
         self.short_fold_total -= piece.short_folds
         self._waste.pop(pid, None)
-        self._stale.discard(pid)
         if self._journal is not None:
             self._journal.removed[pid] = piece
         return piece
@@ -162,7 +163,7 @@ class Solution:
         before, short_before = piece.fold_length, piece.short_folds
         coords, px, py, slot = joined
         piece.add(g, coords, px, py, slot)
-        self._stale.add(pid)
+        self._waste.pop(pid, None)
         self.fold_total += piece.fold_length - before
         self.short_fold_total += piece.short_folds - short_before
         if j is not None:
@@ -196,13 +197,11 @@ class Solution:
         for pid in j.added:
             self.pieces.pop(pid, None)
             self._waste.pop(pid, None)
-            self._stale.discard(pid)
         for pid, piece in j.removed.items():
             self.pieces[pid] = piece
-            self._stale.add(pid)
         for pid, snap in j.snap.items():
             self.pieces[pid].restore(snap)
-            self._stale.add(pid)
+            self._waste.pop(pid, None)
         for g, old in reversed(j.owner):
             self.owner[g] = old
         for pid, piece in j.removed.items():
