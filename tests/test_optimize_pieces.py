@@ -15,7 +15,7 @@ from papertemplates.fabricate.scale import model_scale, scaled_mesh
 from papertemplates.mesh import load_mesh
 from papertemplates.optimize import TabRoom, optimize, optimize_candidates
 from papertemplates.optimize.parallel import outcome_of
-from papertemplates.optimize.pieces import Context
+from papertemplates.optimize.pieces import Context, mean_edge_length
 from papertemplates.optimize.search import (POOL, SHORT_WEIGHT, TABLESS_WEIGHT, TAB_TEMPLATE_WEIGHT, Score,
                                             run_search, tabbed_cost)
 from papertemplates.tolerance import TOL
@@ -126,7 +126,7 @@ def test_judge_counts_a_blocked_slit_as_the_piece_its_split_makes():
     net = unfold(mm, sheet, UnfoldOptions(strategy=1))
     assert len(net.templates) == 1
     eps = TOL.length("overlap", max(profile.paper.width, profile.paper.height))
-    mean_len = float(mm.side_length[mm.neighbor >= 0].mean())
+    mean_len = mean_edge_length(mm)
     tabbed, cost = build._judge(mm, list(net.templates), [], sheet, profile, eps, TOL, mean_len)
     cut = float(mm.edge_length[tabbed.roles.seam_edge].sum())
     assert len(tabbed.tabless) == 1                                   # the slit, before any split

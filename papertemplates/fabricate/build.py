@@ -94,9 +94,11 @@ def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profi
     lowest on a tie. The search scores its nets without the fabrication's tabs, so a net it
     ranks lower may need fewer splits or leave fewer seams without a tab. A candidate whose search
     cost (``settings["cost"]``) is already above the lowest judged cost is not judged."""
+    from ..optimize.pieces import mean_edge_length
+
     if len(nets) == 1:
         return nets[0]
-    mean_len = float(mm.side_length[mm.neighbor >= 0].mean())
+    mean_len = mean_edge_length(mm)                   # the optimizer's unit of cost
     judged: list[TabbedTemplates] = []
     costs: list[float | None] = []
     for net in nets:

@@ -121,6 +121,14 @@ class Priority:
         )
 
 
+def mean_edge_length(mesh: Mesh) -> float:
+    """The unit of the search's costs: the mean length of the joinable sides (each inner edge
+    counted from both of its faces); 1.0 on a mesh with no joinable side. The judge of the
+    finished nets (``fabricate/build.py _fewest_pieces``) weighs in the same unit."""
+    joinable = mesh.side_length[mesh.neighbor >= 0]
+    return float(joinable.mean()) if len(joinable) else 1.0
+
+
 class Context:
     """Per-mesh, per-sheet constants shared by all pieces (plain Python lists for speed)."""
 
@@ -148,8 +156,7 @@ class Context:
         self.area = mesh.area.tolist()
         flat = 1.0 - np.abs(mesh.fold_angle) / math.pi
         self.flat = flat.tolist()
-        joinable = mesh.side_length[mesh.neighbor >= 0]
-        self.mean_len = float(joinable.mean()) if len(joinable) else 1.0
+        self.mean_len = mean_edge_length(mesh)
         self.diag = math.hypot(self.w, self.h)
         med = float(np.median(mesh.side_length)) if self.n else 1.0
         self.cell = max(2.0 * med, scale / 256.0)
