@@ -13,6 +13,7 @@ from papertemplates.mesh import load_mesh, mesh_from_arrays
 from papertemplates.optimize import TabRoom
 from papertemplates.optimize import search as search_mod
 from papertemplates.optimize.pieces import Context, mean_edge_length
+from papertemplates.optimize.floor import ShortFloor, short_seam_floor, vertex_angle_sums
 from papertemplates.optimize.search import Search
 from papertemplates.unfold import Sheet
 
@@ -58,3 +59,63 @@ def test_hull_waste_cache_holds_only_live_pieces(monkeypatch):
     assert len(sol._waste) > 0
     from papertemplates.optimize.solution import hull_waste
     assert sol.hull_waste == pytest.approx(sum(hull_waste(p) for p in sol.pieces.values()), rel=1e-12)
+
+
+# --- the floor of short seams (optimize/floor.py) -----------------------------------------------
+
+def _fan(z_rim, z_centre: float = 0.0, n: int = 6):
+    """A disc of n triangles round a centre vertex; rim vertex i at radius 1 and height z_rim(i)."""
+    verts = [[0.0, 0.0, z_centre]] + [[math.cos(2 * math.pi * i / n), math.sin(2 * math.pi * i / n), z_rim(i)]
+                                      for i in range(n)]
+    faces = [[0, 1 + i, 1 + (i + 1) % n] for i in range(n)]
+    return mesh_from_arrays(np.array(verts), np.array(faces))
+
+
+GAP = 1e-7
+
+
+def test_floor_of_a_tetrahedron_whose_edges_are_all_short():
+    verts = np.array([[1.0, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]])
+    mesh = mesh_from_arrays(verts, np.array([[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]]))
+    f = short_seam_floor(mesh, 10.0, GAP)
+    assert (f.short_edges, f.forced, f.saddles) == (6, 4, 0)
+    assert f.any_net == 2            # a matching touches all four corners
+    assert f.no_short_slit == 4      # two cuts at every corner: a 4-cycle of edges
+    assert f.cycles == 3             # the dual graph is K4: cycle rank 6 - 4 + 1
+    assert f.floor == 3              # and a tetrahedron's net cuts a spanning tree: 3 edges
+    assert short_seam_floor(mesh, 1.0, GAP) == ShortFloor(1.0, 0, 0, 0, 0, 0, 0)   # nothing short
+
+
+def test_floor_round_one_vertex_cone_flat_and_saddle():
+    cone = short_seam_floor(_fan(lambda i: 0.0, z_centre=0.5), 10.0, GAP)
+    assert (cone.forced, cone.saddles, cone.any_net, cone.no_short_slit, cone.cycles) == (1, 0, 1, 2, 1)
+    flat = short_seam_floor(_fan(lambda i: 0.0), 10.0, GAP)
+    assert (flat.forced, flat.any_net, flat.no_short_slit, flat.cycles) == (0, 0, 0, 0)   # folds whole
+    saddle_mesh = _fan(lambda i: 0.8 if i % 2 else -0.8)
+    centre = int(np.argmax(np.bincount(saddle_mesh.faces.ravel())))
+    assert vertex_angle_sums(saddle_mesh)[centre] > 2 * math.pi
+    saddle = short_seam_floor(saddle_mesh, 10.0, GAP)
+    assert (saddle.forced, saddle.saddles, saddle.any_net, saddle.no_short_slit, saddle.cycles) == (1, 1, 2, 2, 1)
+    # only the centre's own edges count: spokes 1.28 long, rim edges 1.89 (a tab fits them at 1.5)
+    assert short_seam_floor(saddle_mesh, 1.2, GAP).forced == 0
+    assert short_seam_floor(saddle_mesh, 1.5, GAP).any_net == 2
+
+
+def test_the_optimizer_never_cuts_fewer_short_edges_than_its_floor():
+    """The dinosaur as fab unfolds it at 150 mm (a fifth of its seams under 3 mm): the first
+    constructions of the search keep at least the floor of a net without short slits."""
+    from papertemplates.config import load_profile
+    from papertemplates.fabricate.build import _clean_mesh, unfolding_sheet
+    from papertemplates.fabricate.scale import model_scale, scaled_mesh
+    from papertemplates.optimize.search import run_search
+
+    profile = load_profile("a4-print", ["model.height=150mm"])
+    mesh = load_mesh(DATA / "dino-mc5492.obj")
+    mm, _ = _clean_mesh(scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source)), profile, [])
+    room = TabRoom.of(3.0, 1.5, 75.0)
+    ctx = Context(mm, unfolding_sheet(profile), tabs=room)
+    f = short_seam_floor(mm, room.min_length, ctx.coincident)
+    assert f.no_short_slit >= f.any_net > 50
+    s = run_search(ctx, seed=0, iterations=2)
+    score, _ = s.best_record()
+    assert f.no_short_slit <= score.short < ctx.n_short
