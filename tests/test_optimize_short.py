@@ -119,3 +119,72 @@ def test_the_optimizer_never_cuts_fewer_short_edges_than_its_floor():
     s = run_search(ctx, seed=0, iterations=2)
     score, _ = s.best_record()
     assert f.no_short_slit <= score.short < ctx.n_short
+
+
+# --- the short-seam move (search.SHORT_TRIES, Search._short_seam) ----------------------------------
+
+def _strip():
+    """Two unit squares side by side (four triangles), flat: the unit sides are shorter than a
+    1.2-long tab, the diagonals are not."""
+    verts = np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0], [0, 1, 0], [1, 1, 0], [2, 1, 0]])
+    faces = np.array([[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]])
+    return mesh_from_arrays(verts, faces)
+
+
+def _split_solution(ctx, mesh):
+    """The strip cut into its two squares: the middle side, a short edge, is a seam."""
+    from papertemplates.optimize.pieces import Piece
+    from papertemplates.optimize.solution import Solution
+
+    c = mesh.vertices[mesh.faces].mean(axis=1)
+    pieces = []
+    for left in (True, False):
+        faces = [f for f in range(mesh.n_faces) if (c[f, 0] < 1.0) == left]
+        pts = mesh.vertices[mesh.faces[faces]][:, :, :2]
+        pieces.append(Piece.from_points(ctx, faces, pts, [-1, 0]))
+    return Solution(ctx, pieces)
+
+
+def test_the_short_seam_move_folds_the_short_seam_between_two_templates(monkeypatch):
+    from papertemplates.optimize.search import score_of
+
+    mesh = _strip()
+    ctx = Context(mesh, Sheet(10.0, 10.0), tabs=TabRoom.of(1.2, 0.1, 89.9999))
+    assert ctx.n_short == 1 and len(ctx.short_pairs) == 1        # the middle side; the diagonals are long
+    sol = _split_solution(ctx, mesh)
+    assert (sol.templates, sol.short_seams) == (2, 1)
+    s = Search(ctx, seed=5)
+    assert "short" in s.moves
+    s.best, s.best_score, s.phase = sol, score_of(sol), "search"
+    assert sorted(s._short_seam(sol)) == list(ctx.short_pairs[0])
+    monkeypatch.setattr(Search, "_pick_move", lambda self: "short")
+    assert s._lns()                                               # better: one template, no short seam
+    assert (sol.templates, sol.short_seams) == (1, 0)
+    assert s.moves["short"] == [1, 1] and s.last_step == ("short", 2)
+    # nothing left to fold: the move finds no short seam and regrows as an ordinary move
+    assert s._short_seam(sol) is None
+    assert not s._lns()
+    assert s.moves["grow"][0] == 1 and s.moves["short"] == [1, 1]
+
+
+def test_the_tab_less_search_has_no_short_seam_move():
+    mesh = _strip()
+    assert Context(mesh, Sheet(10.0, 10.0)).short_pairs == []
+    assert set(Search(Context(mesh, Sheet(10.0, 10.0)), seed=0).moves) == {"merge", "grow"}
+
+
+def test_the_search_with_short_seams_is_reproducible_at_fixed_steps():
+    from papertemplates.config import load_profile
+    from papertemplates.fabricate.build import unfolding_sheet
+    from papertemplates.fabricate.scale import model_scale, scaled_mesh
+    from papertemplates.optimize.search import run_search
+
+    profile = load_profile("a4-print", ["model.height=150mm"])
+    mesh = load_mesh(DATA / "bunny-mc1908.obj")
+    mm = scaled_mesh(mesh, model_scale(mesh, profile.model, profile.source))
+    ctx = Context(mm, unfolding_sheet(profile), tabs=TabRoom.of(3.0, 1.5, 75.0))
+    assert len(ctx.short_pairs) > 100
+    a, b = (run_search(ctx, seed=4, iterations=120) for _ in range(2))
+    assert a.best_record()[1] == b.best_record()[1]
+    assert a.moves == b.moves and a.gains == b.gains
+    assert a.moves["short"][0] > 0                     # the move ran

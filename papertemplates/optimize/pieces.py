@@ -165,6 +165,13 @@ class Context:
         self.closed_sides = (mesh.neighbor < 0).sum(axis=1).tolist()
         # joinable edges too short for a tab: each left as a seam is a seam without glue
         self.n_short = int(((mesh.edge_length < self.short_len) & (mesh.edge_faces >= 2)).sum()) if tabs else 0
+        #: the joinable edges too short for a tab, as (face, face across) with the lower face first:
+        #: where the search's short-seam move looks for seams to fold
+        self.short_pairs: list[tuple[int, int]] = []
+        if tabs is not None:
+            f, k = np.nonzero((mesh.side_length < self.short_len) & (mesh.neighbor >= 0))
+            g = mesh.neighbor[f, k]
+            self.short_pairs = [(a, b) for a, b in zip(f.tolist(), g.tolist()) if a < b]
 
 
 class Piece:

@@ -48,7 +48,12 @@ LNS_ABSORB_LIMIT = 100
 #: 600 steps: 28 ms of CPU a merging move, 10 ms a growth move); the moves are chosen by
 #: improvements per unit of work, not per try (per try, merging held some runs to merging alone
 #: and did worse for the same CPU time: see benchmarks/RESULTS.md, "Pieces in the hand")
-MOVE_COST = {"merge": 3.0, "grow": 1.0}
+MOVE_COST = {"merge": 3.0, "grow": 1.0, "short": 1.0}
+
+#: the short-seam move (with tabs) looks at up to this many random short edges for one that is
+#: a seam between two templates: it dissolves those two and regrows them from a face of that
+#: seam, so the short edge is the first the growth folds (:data:`~.pieces.SHORT_BONUS`)
+SHORT_TRIES = 20
 
 #: whole-net constructions (random merge weights) of a worker other than worker 0: of six, the
 #: fourth to sixth lowered that worker's best in 1 of 6 runs (fab's set-up at 200 mm, bunny-mc1908
@@ -215,8 +220,11 @@ class Search:
         self.phase = "starts"
         self._start_plan = self._plan_starts()
         self.temperature = 0.0
-        #: moves of the neighbourhood search: name -> [tries, improvements]
+        #: moves of the neighbourhood search: name -> [tries, improvements]; with seams too short
+        #: for a tab, also the short-seam move (:data:`SHORT_TRIES`)
         self.moves = {"merge": [0, 0], "grow": [0, 0]}
+        if ctx.short_pairs:
+            self.moves["short"] = [0, 0]
         #: each step that lowered the cost of the net under search: (step, what did it, templates
         #: dissolved and regrown, cost gained); what: 'start', 'sweep' (the absorb sweep) or a
         #: move of :attr:`moves`. Which moves pay (see :data:`MOVE_COST`)
@@ -343,17 +351,40 @@ class Search:
         return m
 
     # --- phase 3 ----------------------------------------------------------------
-    def _lns(self) -> bool:
-        sol, rng, ctx = self._current(), self.rng, self.ctx
+    def _take_small(self, sol: Solution) -> list[int]:
+        """A small template (the smaller of two random ones: templates are won there) and
+        :data:`NEIGHBOURS` of its neighbours."""
+        rng = self.rng
         pids = list(sol.pieces)
-        # small pieces are where templates are won: pick by inverse size
         pid = pids[rng.randrange(len(pids))]
         other = pids[rng.randrange(len(pids))]
         if len(sol.pieces[other]) < len(sol.pieces[pid]):
             pid = other
         near = sorted(sol.neighbours(pid))
         rng.shuffle(near)
-        take = [pid] + near[:rng.choice(NEIGHBOURS)]
+        return [pid] + near[:rng.choice(NEIGHBOURS)]
+
+    def _short_seam(self, sol: Solution) -> tuple[int, int] | None:
+        """A random seam too short for a tab between two templates, (face, face across), or None
+        when :data:`SHORT_TRIES` random short edges are all folds."""
+        pairs, owner, rng = self.ctx.short_pairs, sol.owner, self.rng
+        for _ in range(SHORT_TRIES):
+            f, g = pairs[rng.randrange(len(pairs))]
+            if owner[f] != owner[g]:
+                return (f, g) if rng.random() < 0.5 else (g, f)
+        return None
+
+    def _lns(self) -> bool:
+        sol, rng, ctx = self._current(), self.rng, self.ctx
+        # with the short-seam move the move is drawn first: it picks its own templates
+        move = self._pick_move() if "short" in self.moves else None
+        seam = self._short_seam(sol) if move == "short" else None
+        if seam is not None:
+            take = [sol.owner[seam[0]], sol.owner[seam[1]]]
+        else:
+            take = self._take_small(sol)
+            if move == "short":
+                move = "grow"                 # every short edge drawn folds: an ordinary regrowth
         old = score_of(sol)
         sol.begin()
         region: list[int] = []
@@ -364,11 +395,15 @@ class Search:
         for f in region:
             free[f] = 1
         region.sort()
-        move = self._pick_move()
+        if move is None:
+            move = self._pick_move()
         self.moves[move][0] += 1
         self.last_step = (move, len(take))
         if move == "merge":
             new = kruskal(ctx, *_random_merge_weights(rng), rng=rng, region=region)
+        elif move == "short" and seam is not None:
+            # grown from one face of the seam, which folds first across its short edge
+            new = grow_region(ctx, free, Priority.random(rng), rng, region=region, first=seam[0])
         else:
             prio = Priority.random(rng)
             first = region[rng.randrange(len(region))] if rng.random() < 0.5 else None
