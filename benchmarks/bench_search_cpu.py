@@ -1,14 +1,17 @@
 """The optimizer's search for a fixed amount of CPU time, as `fab` sets it up (issue 9).
 
-    python benchmarks/bench_search_cpu.py [--cpu 20] [--seeds 1,2,3] [--height 200mm] [MESH ...]
+    python benchmarks/bench_search_cpu.py [--cpu 20 | --steps N] [--seeds 1,2,3] [--height 200mm]
+        [MESH ...] [NAME=VALUE ...]
 
 One worker, the context `fab --profile a4-print --set model.height=H` gives the optimizer (mesh
 in mm, sheet less the tab room, the smallest tab). The search runs until it has used `--cpu`
 seconds of this process's CPU time (``time.process_time``: a fair measure on a loaded machine,
 where the wall clock says more about the other processes), and prints the steps it ran, the
-best templates/cost after 5, 10, 15, 20, ... CPU seconds, and per move (kind, templates
-dissolved) the improvements it found, the cost they gained and the CPU the moves took.
-Prints numbers, asserts nothing.
+best templates/short seams/cost after 5, 10, 15, 20, ... CPU seconds, and per move (kind,
+templates dissolved) the improvements it found, the cost they gained and the CPU the moves took.
+``--steps N`` runs exactly N steps instead (the same nets under any load) and prints the best
+after a quarter, half, ... of them; NAME=VALUE sets a constant of optimize.search or
+optimize.pieces (e.g. SHORT_WEIGHT=3). Prints numbers, asserts nothing.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from papertemplates.fabricate.scale import model_scale, scaled_mesh  # noqa: E40
 from papertemplates.fabricate.tabs import PULL_BACK, STEEP_SIDES  # noqa: E402
 from papertemplates.mesh import load_mesh  # noqa: E402
 from papertemplates.optimize import TabRoom  # noqa: E402
+from papertemplates.optimize import pieces as pieces_mod  # noqa: E402
 from papertemplates.optimize import search as search_mod  # noqa: E402
 from papertemplates.optimize.pieces import Context  # noqa: E402
 from papertemplates.slivers import remove_slivers  # noqa: E402
@@ -47,19 +51,25 @@ def fab_context(path: Path, height: str) -> Context:
     return Context(mm, unfolding_sheet(profile), tabs=room)
 
 
-def run(ctx: Context, seed: int, cpu: float) -> tuple[search_mod.Search, list[str], dict]:
-    """The search for `cpu` seconds of CPU; (search, best at each mark, CPU per move kind)."""
+def run(ctx: Context, seed: int, cpu: float, steps: int | None = None
+        ) -> tuple[search_mod.Search, list[str], dict]:
+    """The search for `cpu` seconds of CPU, or exactly `steps` steps; (search, best at each mark
+    (templates/short seams/cost), CPU per move kind)."""
     search = search_mod.Search(ctx, seed)
     spent: dict = collections.defaultdict(float)
-    marks = [m for m in (5, 10, 15, 20, 25, 30, 40, 60, 90, 120) if m <= cpu]
+    if steps is None:
+        marks = [m for m in (5, 10, 15, 20, 25, 30, 40, 60, 90, 120) if m <= cpu]
+    else:
+        marks = sorted({max(1, steps * k // 4) for k in (1, 2, 3, 4)})
     seen: list[str] = []
     c0 = time.process_time()
     while True:
         used = time.process_time() - c0
-        while marks and used >= marks[0]:
+        at = used if steps is None else search.iterations
+        while marks and at >= marks[0]:
             sc = search.best_so_far
-            seen.append(f"{marks.pop(0)}s {sc.templates}/{sc.cost:.0f}")
-        if used >= cpu:
+            seen.append(f"{marks.pop(0)}{'s' if steps is None else ''} {sc.templates}/{sc.short}/{sc.cost:.0f}")
+        if (used >= cpu) if steps is None else (search.iterations >= steps):
             break
         t = time.process_time()
         if search.step():
@@ -74,15 +84,26 @@ def main() -> None:
     ap.add_argument("--cpu", type=float, default=20.0)
     ap.add_argument("--seeds", default="1,2,3")
     ap.add_argument("--height", default="200mm")
-    args = ap.parse_args()
-    print(f"a4-print, model.height={args.height}, one worker, {args.cpu:g} s CPU each; "
+    ap.add_argument("--steps", type=int, default=None, help="exactly this many steps instead of --cpu")
+    ap.add_argument("constants", nargs="*", help="NAME=VALUE: an optimize.search or optimize.pieces constant")
+    args = ap.parse_intermixed_args()
+    for kv in args.constants:
+        name, value = kv.split("=", 1)
+        mod = next((m for m in (pieces_mod, search_mod) if hasattr(m, name)), None)
+        if mod is None:
+            raise SystemExit(f"{name}: no such constant in optimize.pieces or optimize.search")
+        setattr(mod, name, type(getattr(mod, name))(value))
+    budget = f"{args.cpu:g} s CPU" if args.steps is None else f"{args.steps} steps"
+    print(f"a4-print, model.height={args.height}, one worker, {budget} each {' '.join(args.constants)}; "
           f"load average {os.getloadavg()[0]:.1f}")
     for name in args.meshes or MESHES:
         path = Path(name) if Path(name).exists() else DATA / name
         ctx = fab_context(path, args.height)
         for seed in (int(s) for s in args.seeds.split(",")):
-            search, seen, spent = run(ctx, seed, args.cpu)
-            print(f"{path.stem} seed {seed}: {search.iterations} steps; best templates/cost at CPU "
+            c0 = time.process_time()
+            search, seen, spent = run(ctx, seed, args.cpu, args.steps)
+            at = "CPU " if args.steps is None else f"{time.process_time() - c0:.1f} s CPU; at step "
+            print(f"{path.stem} seed {seed}: {search.iterations} steps; best templates/short/cost at {at}"
                   + ", ".join(seen), flush=True)
             found: dict = collections.defaultdict(lambda: [0, 0.0])
             for _, what, size, gain in search.gains:
