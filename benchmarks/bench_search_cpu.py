@@ -85,16 +85,18 @@ def main() -> None:
     ap.add_argument("--seeds", default="1,2,3")
     ap.add_argument("--height", default="200mm")
     ap.add_argument("--steps", type=int, default=None, help="exactly this many steps instead of --cpu")
-    ap.add_argument("constants", nargs="*", help="NAME=VALUE: an optimize.search or optimize.pieces constant")
-    args = ap.parse_intermixed_args()
-    for kv in args.constants:
+    args = ap.parse_args()
+    # NAME=VALUE among the meshes: a constant of optimize.search or optimize.pieces
+    constants = [a for a in args.meshes if "=" in a]
+    args.meshes = [a for a in args.meshes if "=" not in a]
+    for kv in constants:
         name, value = kv.split("=", 1)
         mod = next((m for m in (pieces_mod, search_mod) if hasattr(m, name)), None)
         if mod is None:
             raise SystemExit(f"{name}: no such constant in optimize.pieces or optimize.search")
         setattr(mod, name, type(getattr(mod, name))(value))
     budget = f"{args.cpu:g} s CPU" if args.steps is None else f"{args.steps} steps"
-    print(f"a4-print, model.height={args.height}, one worker, {budget} each {' '.join(args.constants)}; "
+    print(f"a4-print, model.height={args.height}, one worker, {budget} each {' '.join(constants)}; "
           f"load average {os.getloadavg()[0]:.1f}")
     for name in args.meshes or MESHES:
         path = Path(name) if Path(name).exists() else DATA / name
