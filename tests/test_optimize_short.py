@@ -188,3 +188,48 @@ def test_the_search_with_short_seams_is_reproducible_at_fixed_steps():
     assert a.best_record()[1] == b.best_record()[1]
     assert a.moves == b.moves and a.gains == b.gains
     assert a.moves["short"][0] > 0                     # the move ran
+
+
+def test_the_short_guard_keeps_no_move_that_adds_a_short_seam_for_boundary_alone(monkeypatch):
+    """The strip as {upper-left triangle} | {the rest}: the seam is the left square's diagonal
+    (long). A regrowth into the two squares cuts the middle side instead: shorter (1 < 1.41) but
+    too short for a tab. With the short seam costing nothing (SHORT_WEIGHT 0) that move lowers the
+    cost; the guard refuses it all the same, as it refuses nothing that also saves a template."""
+    from papertemplates.optimize.pieces import Piece
+    from papertemplates.optimize.search import score_of
+    from papertemplates.optimize.solution import Solution
+
+    mesh = _strip()
+    ctx = Context(mesh, Sheet(10.0, 10.0), tabs=TabRoom.of(1.2, 0.1, 89.9999))
+    c = mesh.vertices[mesh.faces].mean(axis=1)
+
+    def piece(faces):
+        order = sorted(faces, key=lambda f: c[f, 0])
+        pts = mesh.vertices[mesh.faces[order]][:, :, :2]
+        return Piece.from_points(ctx, order, pts, [-1] + [0] * (len(order) - 1))
+
+    upper_left = next(f for f in range(4) if c[f, 0] < 1.0 and c[f, 1] > c[f, 0])
+    rest = [f for f in range(4) if f != upper_left]
+    left = [f for f in range(4) if c[f, 0] < 1.0]
+    right = [f for f in range(4) if c[f, 0] > 1.0]
+    monkeypatch.setattr(search_mod, "SHORT_WEIGHT", 0.0)
+    monkeypatch.setattr(Search, "_pick_move", lambda self: "grow")
+    monkeypatch.setattr(search_mod, "grow_region", lambda *a, **k: [piece(left), piece(right)])
+    monkeypatch.setattr(search_mod, "_absorb_small", lambda *a, **k: 0)     # keep the two squares
+
+    def one_move(guard: bool):
+        monkeypatch.setattr(search_mod, "SHORT_GUARD", guard)
+        sol = Solution(ctx, [piece([upper_left]), piece(rest)])
+        assert (sol.templates, sol.short_seams) == (2, 0)
+        s = Search(ctx, seed=1)
+        s.best, s.best_score, s.phase = sol, score_of(sol), "search"
+        monkeypatch.setattr(Search, "_take_small", lambda self, sol: sorted(sol.pieces))
+        s.moves.pop("short")
+        before = score_of(sol).cost
+        improved = s._lns()
+        return improved, (sol.templates, sol.short_seams), before - score_of(sol).cost
+
+    improved, shape, gain = one_move(False)
+    assert improved and shape == (2, 1) and gain == pytest.approx(math.sqrt(2.0) - 1.0)
+    improved, shape, gain = one_move(True)
+    assert not improved and shape == (2, 0) and gain == 0.0

@@ -86,6 +86,11 @@ TAB_TEMPLATE_WEIGHT = 10.0
 #: the first target
 SHORT_WEIGHT = 1.0
 
+#: with tabs, the neighbourhood search keeps no move that leaves more seams too short for a tab
+#: unless it also leaves fewer templates (the constructions fold nearly every short edge; moves
+#: at an equal template count let them drift back as seams)
+SHORT_GUARD = False
+
 #: what a seam left without a tab (short or not) costs in :func:`tabbed_cost`, the judge of the
 #: finished candidates: as a short seam costs in the search (at least SHORT_WEIGHT, so a net's
 #: search cost stays a lower bound of its judged cost). At 3 the judge traded pieces for tab-less
@@ -421,6 +426,8 @@ class Search:
                 accept = rng.random() < math.exp(-(sc.cost - old.cost) / self.temperature)
             elif sc.templates == old.templates and self.objective == "templates":
                 accept = rng.random() < math.exp(-(sc.boundary - old.boundary) / self.temperature)
+        if accept and SHORT_GUARD and sc.short > old.short and sc.templates >= old.templates:
+            accept = False                    # short seams only where they buy a template
         if accept:
             sol.commit()
             self.best_score = sc
