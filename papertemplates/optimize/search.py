@@ -52,7 +52,8 @@ MOVE_COST = {"merge": 3.0, "grow": 1.0, "short": 1.0}
 
 #: the short-seam move (with tabs) looks at up to this many random short edges for one that is
 #: a seam between two templates: it dissolves those two and regrows them from a face of that
-#: seam, so the short edge is the first the growth folds (:data:`~.pieces.SHORT_BONUS`)
+#: seam, so the short edge is the first the growth folds (:data:`~.pieces.SHORT_BONUS`); 0: no
+#: such move
 SHORT_TRIES = 20
 
 #: whole-net constructions (random merge weights) of a worker other than worker 0: of six, the
@@ -228,7 +229,7 @@ class Search:
         #: moves of the neighbourhood search: name -> [tries, improvements]; with seams too short
         #: for a tab, also the short-seam move (:data:`SHORT_TRIES`)
         self.moves = {"merge": [0, 0], "grow": [0, 0]}
-        if ctx.short_pairs:
+        if ctx.short_pairs and SHORT_TRIES > 0:
             self.moves["short"] = [0, 0]
         #: each step that lowered the cost of the net under search: (step, what did it, templates
         #: dissolved and regrown, cost gained); what: 'start', 'sweep' (the absorb sweep) or a
