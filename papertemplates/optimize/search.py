@@ -88,9 +88,13 @@ TAB_TEMPLATE_WEIGHT = 10.0
 SHORT_WEIGHT = 1.0
 
 #: with tabs, the neighbourhood search keeps no move that leaves more seams too short for a tab
-#: unless it also leaves fewer templates (the constructions fold nearly every short edge; moves
-#: at an equal template count let them drift back as seams)
-SHORT_GUARD = False
+#: unless it also leaves fewer templates: the constructions fold nearly every short edge the slit
+#: rule lets them, and moves at an equal template count let them drift back as seams. With the
+#: short-seam move, at 1500 fixed steps (fab's set-up at 200 mm, benchmarks/RESULTS.md session 11):
+#: bunny-mc1908 seeds 1-4 25/26/29/31 templates and 15/9/17/11 short seams, against 26/23/34/36
+#: and 27/18/18/16 for the session-10 search; dino-mc5492 seeds 1-2 136/134 and 188/203 against
+#: 136/136 and 228/212
+SHORT_GUARD = True
 
 #: what a seam left without a tab (short or not) costs in :func:`tabbed_cost`, the judge of the
 #: finished candidates: as a short seam costs in the search (at least SHORT_WEIGHT, so a net's
