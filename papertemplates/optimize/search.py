@@ -9,7 +9,9 @@
    dissolve them and grow their faces again with random weights and seeds;
    keep the change when the objective does not get worse (simulated-annealing
    style acceptance of slightly longer boundaries at equal template count), and
-   try to absorb the new small templates.
+   try to absorb the new small templates. With tabs a third move regrows the two
+   templates on a seam too short for a tab from that seam (:data:`SHORT_TRIES`), and
+   no move is kept that adds short seams without saving a template (:data:`SHORT_GUARD`).
 
 Deterministic for a given seed and number of iterations: the time budget only
 decides how many iterations run (recorded in the result), so ``iterations=N``
