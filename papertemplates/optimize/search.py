@@ -9,7 +9,9 @@
    dissolve them and grow their faces again with random weights and seeds;
    keep the change when the objective does not get worse (simulated-annealing
    style acceptance of slightly longer boundaries at equal template count), and
-   try to absorb the new small templates.
+   try to absorb the new small templates. With tabs a third move regrows the two
+   templates on a seam too short for a tab from that seam (:data:`SHORT_TRIES`), and
+   no move is kept that adds short seams without saving a template (:data:`SHORT_GUARD`).
 
 Deterministic for a given seed and number of iterations: the time budget only
 decides how many iterations run (recorded in the result), so ``iterations=N``
@@ -48,7 +50,13 @@ LNS_ABSORB_LIMIT = 100
 #: 600 steps: 28 ms of CPU a merging move, 10 ms a growth move); the moves are chosen by
 #: improvements per unit of work, not per try (per try, merging held some runs to merging alone
 #: and did worse for the same CPU time: see benchmarks/RESULTS.md, "Pieces in the hand")
-MOVE_COST = {"merge": 3.0, "grow": 1.0}
+MOVE_COST = {"merge": 3.0, "grow": 1.0, "short": 1.0}
+
+#: the short-seam move (with tabs) looks at up to this many random short edges for one that is
+#: a seam between two templates: it dissolves those two and regrows them from a face of that
+#: seam, so the short edge is the first the growth folds (:data:`~.pieces.SHORT_BONUS`); 0: no
+#: such move
+SHORT_TRIES = 20
 
 #: whole-net constructions (random merge weights) of a worker other than worker 0: of six, the
 #: fourth to sixth lowered that worker's best in 1 of 6 runs (fab's set-up at 200 mm, bunny-mc1908
@@ -80,6 +88,15 @@ TAB_TEMPLATE_WEIGHT = 10.0
 #: search at more templates (20 s of CPU, seeds 1-3: 25/32/39 against 27/24/35), and pieces are
 #: the first target
 SHORT_WEIGHT = 1.0
+
+#: with tabs, the neighbourhood search keeps no move that leaves more seams too short for a tab
+#: unless it also leaves fewer templates: the constructions fold nearly every short edge the slit
+#: rule lets them, and moves at an equal template count let them drift back as seams. With the
+#: short-seam move, at 1500 fixed steps (fab's set-up at 200 mm, benchmarks/RESULTS.md session 11):
+#: bunny-mc1908 seeds 1-4 25/26/29/31 templates and 15/9/17/11 short seams, against 26/23/34/36
+#: and 27/18/18/16 for the session-10 search; dino-mc5492 seeds 1-2 136/134 and 188/203 against
+#: 136/136 and 228/212
+SHORT_GUARD = True
 
 #: what a seam left without a tab (short or not) costs in :func:`tabbed_cost`, the judge of the
 #: finished candidates: as a short seam costs in the search (at least SHORT_WEIGHT, so a net's
@@ -215,8 +232,11 @@ class Search:
         self.phase = "starts"
         self._start_plan = self._plan_starts()
         self.temperature = 0.0
-        #: moves of the neighbourhood search: name -> [tries, improvements]
+        #: moves of the neighbourhood search: name -> [tries, improvements]; with seams too short
+        #: for a tab, also the short-seam move (:data:`SHORT_TRIES`)
         self.moves = {"merge": [0, 0], "grow": [0, 0]}
+        if ctx.short_pairs and SHORT_TRIES > 0:
+            self.moves["short"] = [0, 0]
         #: each step that lowered the cost of the net under search: (step, what did it, templates
         #: dissolved and regrown, cost gained); what: 'start', 'sweep' (the absorb sweep) or a
         #: move of :attr:`moves`. Which moves pay (see :data:`MOVE_COST`)
@@ -343,17 +363,40 @@ class Search:
         return m
 
     # --- phase 3 ----------------------------------------------------------------
-    def _lns(self) -> bool:
-        sol, rng, ctx = self._current(), self.rng, self.ctx
+    def _take_small(self, sol: Solution) -> list[int]:
+        """A small template (the smaller of two random ones: templates are won there) and
+        :data:`NEIGHBOURS` of its neighbours."""
+        rng = self.rng
         pids = list(sol.pieces)
-        # small pieces are where templates are won: pick by inverse size
         pid = pids[rng.randrange(len(pids))]
         other = pids[rng.randrange(len(pids))]
         if len(sol.pieces[other]) < len(sol.pieces[pid]):
             pid = other
         near = sorted(sol.neighbours(pid))
         rng.shuffle(near)
-        take = [pid] + near[:rng.choice(NEIGHBOURS)]
+        return [pid] + near[:rng.choice(NEIGHBOURS)]
+
+    def _short_seam(self, sol: Solution) -> tuple[int, int] | None:
+        """A random seam too short for a tab between two templates, (face, face across), or None
+        when :data:`SHORT_TRIES` random short edges are all folds."""
+        pairs, owner, rng = self.ctx.short_pairs, sol.owner, self.rng
+        for _ in range(SHORT_TRIES):
+            f, g = pairs[rng.randrange(len(pairs))]
+            if owner[f] != owner[g]:
+                return (f, g) if rng.random() < 0.5 else (g, f)
+        return None
+
+    def _lns(self) -> bool:
+        sol, rng, ctx = self._current(), self.rng, self.ctx
+        # with the short-seam move the move is drawn first: it picks its own templates
+        move = self._pick_move() if "short" in self.moves else None
+        seam = self._short_seam(sol) if move == "short" else None
+        if seam is not None:
+            take = [sol.owner[seam[0]], sol.owner[seam[1]]]
+        else:
+            take = self._take_small(sol)
+            if move == "short":
+                move = "grow"                 # every short edge drawn folds: an ordinary regrowth
         old = score_of(sol)
         sol.begin()
         region: list[int] = []
@@ -364,11 +407,15 @@ class Search:
         for f in region:
             free[f] = 1
         region.sort()
-        move = self._pick_move()
+        if move is None:
+            move = self._pick_move()
         self.moves[move][0] += 1
         self.last_step = (move, len(take))
         if move == "merge":
             new = kruskal(ctx, *_random_merge_weights(rng), rng=rng, region=region)
+        elif move == "short" and seam is not None:
+            # grown from one face of the seam, which folds first across its short edge
+            new = grow_region(ctx, free, Priority.random(rng), rng, region=region, first=seam[0])
         else:
             prio = Priority.random(rng)
             first = region[rng.randrange(len(region))] if rng.random() < 0.5 else None
@@ -386,6 +433,8 @@ class Search:
                 accept = rng.random() < math.exp(-(sc.cost - old.cost) / self.temperature)
             elif sc.templates == old.templates and self.objective == "templates":
                 accept = rng.random() < math.exp(-(sc.boundary - old.boundary) / self.temperature)
+        if accept and SHORT_GUARD and sc.short > old.short and sc.templates >= old.templates:
+            accept = False                    # short seams only where they buy a template
         if accept:
             sol.commit()
             self.best_score = sc
