@@ -343,6 +343,17 @@ def _place(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points:
                 done = True
                 break
         if not done:
+            # no shape of the list fits: the biggest tab in a gap between the obstacles, if any
+            for q in sides:
+                t = side_t[q]
+                cand = _gap_fit(q, len_l[q], a_l[q], b_l[q], d_l[q], n_l[q], t, sf_l[q], obstacles, tabs, eps)
+                if cand is not None:
+                    tab = LocalTab(seam, edge_l[s_idx], sf_l[q], sk_l[q], t, np.array(cand))
+                    obstacles.add_tab(tab, cand, _box(cand))
+                    out.append(tab)
+                    done = True
+                    break
+        if not done:
             tabless.append(seam)
     out.sort(key=lambda t: t.seam)
     return out, sorted(tabless), obstacles
@@ -683,3 +694,124 @@ class _Room:
                 return None
             new.append(got)
         return new
+
+
+#: side angles (degrees) the gap search (:func:`gap_shapes`) tries at each end of a tab: the
+#: profile's, steeper up to square ends (a short gap between two obstacles), gentler (a narrow V)
+GAP_ANGLES = (60.0, 75.0, 90.0, 30.0, 15.0)
+#: widths the gap search tries, as fractions of the way from tabs.min_width up to tabs.width
+GAP_WIDTHS = (1.0, 0.5, 0.0)
+#: mm kept between a gap tab and the obstacles beside it (they may then touch, never overlap)
+GAP_MARGIN = 1e-6
+#: gap tabs verified per side (the collision test of every other tab), biggest first
+GAP_TRIES = 6
+
+
+def _clip_band(poly: list, w: float) -> list:
+    """The part of convex polygon `poly` ((u, v) lists, the seam frame) with 0 < v < w, as the
+    list of its corners (empty when it misses the band). Sutherland-Hodgman on two lines; the
+    band is narrowed by GAP_MARGIN each side, so a face that only touches the seam's line (a
+    float's error across it) does not count."""
+    def clip(pts, keep, cross):
+        out = []
+        n = len(pts)
+        for i in range(n):
+            p, q = pts[i], pts[(i + 1) % n]
+            kp, kq = keep(p), keep(q)
+            if kp:
+                out.append(p)
+            if kp != kq:
+                out.append(cross(p, q))
+        return out
+
+    def at(level):
+        return lambda p, q: (p[0] + (q[0] - p[0]) * (level - p[1]) / (q[1] - p[1]), level)
+
+    lo, hi = GAP_MARGIN, w - GAP_MARGIN
+    pts = clip(poly, lambda p: p[1] > lo, at(lo))
+    return clip(pts, lambda p: p[1] < hi, at(hi)) if pts else []
+
+
+def gap_shapes(length: float, obstacles: list, tabs: TabsProfile) -> list[tuple[float, tuple]]:
+    """(glue area, shape) of the biggest tab in each gap between `obstacles` along a seam, for
+    every width and pair of side angles tried, biggest first (at most one per width and angles).
+
+    obstacles : convex polygons as lists of (u, v): u along the seam from its start, v away from
+    it (the tab's side), mm. A shape is (width, shorten_a, shorten_b, run_a, run_b) as
+    :func:`_trapezoid` takes it.
+
+    A tab reaches across the whole band 0 < v < width, so an obstacle's part in that band lies
+    wholly before its side at the seam's start or wholly past its side at the end (the tab
+    separates the band in two); with side runs c0, c1 (per mm of width) that is
+    u0 >= max(u - c0 v) or u1 <= min(u + c1 v) over the part's corners. The tab starts at the
+    seam's start or just past one obstacle and runs up to the first obstacle it cannot pass:
+    every such gap is measured, not sampled. Shapes keep the profile's minimum sizes and a top
+    at least a fifth of the base (as :func:`candidate_shapes`); the caller still tests each
+    against every face and tab (the corners it shares with them, the tolerance)."""
+    lo_len = tabs.min_length + SIZE_SLACK
+    if length < lo_len:
+        return []
+    w_min = tabs.min_width + SIZE_SLACK
+    widths = sorted({w_min + f * max(0.0, tabs.width - w_min) for f in GAP_WIDTHS}, reverse=True)
+    cots = [0.0 if a >= 89.999 else 1.0 / math.tan(math.radians(a)) for a in (tabs.angle, *GAP_ANGLES)]
+    best: dict[tuple, tuple[float, tuple]] = {}
+    for w in widths:
+        parts = [p for p in (_clip_band(o, w) for o in obstacles) if p]
+        for c0 in cots:
+            left = [max(u - c0 * v for u, v in p) + GAP_MARGIN for p in parts]
+            starts = sorted({0.0, *(x for x in left if 0.0 < x < length)})
+            for c1 in cots:
+                if w * (c0 + c1) > 0.8 * length:
+                    continue
+                right = [min(u + c1 * v for u, v in p) - GAP_MARGIN for p in parts]
+                need = max(lo_len, w * (c0 + c1) / 0.8)     # the top at least a fifth of the base
+                for u0 in starts:
+                    u1 = min([length] + [r for x, r in zip(left, right) if x > u0])
+                    base = u1 - u0
+                    if base < need:
+                        continue
+                    area = w * (base - 0.5 * w * (c0 + c1))
+                    key = (w, c0, c1)
+                    if key not in best or area > best[key][0]:
+                        best[key] = (area, (w, u0, length - u1, c0 * w, c1 * w))
+    return sorted(best.values(), key=lambda c: -c[0])
+
+
+def _frame_polys(polys, a: list, d: list, n: list) -> list:
+    """`polys` (lists of (x, y)) in the seam frame of a side from `a` along unit `d`, `n` outward."""
+    ax, ay = a
+    return [[((x - ax) * d[0] + (y - ay) * d[1], (x - ax) * n[0] + (y - ay) * n[1]) for x, y in p]
+            for p in polys]
+
+
+def _gap_fit(q: int, length: float, a: list, b: list, d: list, n: list, template: int, face: int,
+             obstacles: _Obstacles, tabs: TabsProfile, eps: float, skip=frozenset()) -> list | None:
+    """A tab on side q (start a, end b, unit direction d, outward normal n, `length` mm) in a gap
+    between the faces and tabs of its template (:func:`gap_shapes`), tested against every one of
+    them (:func:`_fits`); its polygon (4 [x, y] lists) or None. skip : grid slots left out."""
+    reach = tabs.width
+    strip = _trapezoid_list(a, b, d, n, (reach, 0.0, 0.0, 0.0, 0.0))
+    box = _box(strip)
+    near = [k for k in obstacles.near(template, box, eps, face) if k not in skip]
+    polys = _frame_polys([obstacles.lists[k] for k in near], a, d, n)
+    for _, shape in gap_shapes(length, polys, tabs)[:GAP_TRIES]:
+        cand = _trapezoid_list(a, b, d, n, shape)
+        if _fits_except(cand, _box(cand), template, face, obstacles, eps, skip):
+            return cand
+    return None
+
+
+def _fits_except(cand: list, box: tuple, template: int, face: int, obstacles: _Obstacles, eps: float,
+                 skip) -> bool:
+    """:func:`_fits`, leaving out the grid slots in `skip`."""
+    if not skip:
+        return _fits(cand, box, template, face, obstacles, eps)
+    axes = None
+    for k in obstacles.near(template, box, eps, face):
+        if k in skip:
+            continue
+        if axes is None:
+            axes = polygon_axes(cand)
+        if obstacles.meets(k, cand, axes, eps) or _corner_conflict(cand, obstacles.lists[k], eps):
+            return False
+    return True
