@@ -25,7 +25,7 @@ from .labels import (Options, choose, edge_options, place_template_numbers, tab_
 from .model import (FabSheet, FabStats, FabTemplate, Fabrication, Fill, LabelReport, LabelShare, Paper,
                     Stroke, Tab, TemplatePlacement)
 from .outline import template_outline
-from .refine import Join, build_order, leaf_moves, merge_small, split_templates
+from .refine import Join, build_order, leaf_moves, merge_small, slit_moves, split_templates
 from .registration import registration_marks, sheet_origin
 from .scale import model_scale, scaled_mesh
 from .seams import EdgeRoles, edge_roles
@@ -333,6 +333,7 @@ class TabbedTemplates:
     tabless : ids of seams without a tab
     n_split, n_merged : templates split off to open a slit, small templates glued back
     n_moved : faces moved across a tab-less seam so it folds
+    n_unslit : faces moved to a neighbouring template so a blocked slit opened without a split
     """
 
     templates: tuple[Template, ...]
@@ -344,6 +345,8 @@ class TabbedTemplates:
     n_split: int = 0
     n_merged: int = 0
     n_moved: int = 0
+    #: faces moved to a neighbouring template to open a blocked slit instead of a split
+    n_unslit: int = 0
 
     def tabs_of(self) -> list[list]:
         """The tabs of each template."""
@@ -412,6 +415,9 @@ def _tabbed_templates(mm: Mesh, net: Net, sheet: Sheet, profile: Profile, eps: f
         if tabbed.n_moved:
             notes.append(f"{tabbed.n_moved} faces moved onto the template across a seam without a tab, "
                          "so the seam folds instead")
+    if tabbed.n_unslit:
+        notes.append(f"{tabbed.n_unslit} faces moved to a neighbouring template where a slit left no room "
+                     "for a tab, instead of splitting their template")
     if tabbed.n_split:
         notes.append(f"{tabbed.n_split} templates split off where a slit left no room for a tab"
                      + (f"; {tabbed.n_merged} small templates glued back onto a neighbour" if tabbed.n_merged
@@ -434,19 +440,59 @@ def _split_for_tabs(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: 
     else:
         # the judge's templates in the build order: every tab is kept, none placed anew
         tabbed = _retab(mm, judged, local, sheet, profile, eps, tol)
+    unslit = 0
     for rounds in range(MAX_SPLIT_ROUNDS + 1):
         if rounds:
             tabbed = _retab(mm, tabbed, local, sheet, profile, eps, tol)
         if not profile.tabs.enabled or rounds == MAX_SPLIT_ROUNDS:
             break
         blocked = _blocked_slits(tabbed.roles, tabbed.ft, list(tabbed.tabless))
+        if blocked:
+            # the smaller repair first: a face or two moved to a neighbouring template
+            tabbed, moved = _move_for_slits(mm, tabbed, sheet, profile, eps, tol, blocked)
+            unslit += moved
+            local = list(tabbed.templates)
+            if moved:
+                blocked = _blocked_slits(tabbed.roles, tabbed.ft, list(tabbed.tabless))
         new = split_templates(local, tabbed.ft, blocked) if blocked else None
         if new is None:
             break
         n_split += len(new) - len(local)
         local = new
     split_off = frozenset(int(t.faces[0]) for t in local) - seeds
-    return replace(tabbed, n_split=n_split), split_off
+    return replace(tabbed, n_split=n_split, n_unslit=unslit), split_off
+
+
+#: trials of opening blocked slits by moving faces (each re-places the tabs of the templates it changed)
+SLIT_MOVE_ROUNDS = 3
+
+
+def _move_for_slits(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profile, eps: float,
+                    tol: Tolerance, blocked: list[tuple[int, int]]) -> tuple[TabbedTemplates, int]:
+    """Open blocked slits (tab-less seams with both sides on one template) by moving a face or two
+    to a neighbouring template (:func:`slit_moves`) instead of splitting the template.
+
+    A trial makes the moves, places the tabs and is kept when no moved face's template lost a
+    tab and fewer slits are blocked; a move that cost a tab is refused and the others tried
+    again. At most `SLIT_MOVE_ROUNDS` trials. Returns the templates and the faces moved."""
+    base, moved = tabbed, 0
+    refused: set[tuple[int, int]] = set()
+    for _ in range(SLIT_MOVE_ROUNDS):
+        if not blocked:
+            break
+        cand, moves = slit_moves(mm, list(base.templates), blocked, sheet, eps, profile.tabs.min_length,
+                                 frozenset(refused))
+        if not moves:
+            break
+        trial = _retab(mm, base, cand, sheet, profile, eps, tol)
+        bad = _templates_worse(trial, base)
+        failed = {m for m in moves if int(trial.ft[m.onto]) in bad or int(trial.ft[m.donor]) in bad}
+        left = _blocked_slits(trial.roles, trial.ft, list(trial.tabless))
+        if not failed and len(left) < len(blocked) and len(trial.tabless) <= len(base.tabless):
+            base, moved, blocked = trial, moved + len(moves), left
+            continue
+        refused |= {m.key for m in (failed or moves)}
+    return base, moved
 
 
 def _merge_small(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profile, eps: float,
@@ -480,7 +526,7 @@ def _merge_small(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profi
         waiting |= {j.seed for j in failed}
     if base is tabbed:
         return tabbed
-    return replace(base, n_split=tabbed.n_split, n_merged=merged)
+    return replace(base, n_split=tabbed.n_split, n_unslit=tabbed.n_unslit, n_merged=merged)
 
 
 def _move_for_tabs(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profile, eps: float,
@@ -511,7 +557,7 @@ def _move_for_tabs(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Pro
             break
     if base is tabbed:
         return tabbed
-    return replace(base, n_split=tabbed.n_split, n_merged=tabbed.n_merged, n_moved=moved)
+    return replace(base, n_split=tabbed.n_split, n_unslit=tabbed.n_unslit, n_merged=tabbed.n_merged, n_moved=moved)
 
 
 def _tabless_sides(mm: Mesh, tabbed: TabbedTemplates) -> list[tuple[int, int, int, int]]:

@@ -551,3 +551,78 @@ def _hang(tpl: Template, branch: list[int], side: int, host: Template | None, on
     grown = Template(np.concatenate([host.faces, tpl.faces[branch]]), np.concatenate([host.points, moved]),
                      np.concatenate([host.parent, np.asarray(parent, np.int64)]), host.sheet, host.rotation)
     return rest, grown
+
+
+def slit_moves(mesh, templates: list[Template], slits: list[tuple[int, int]], sheet, eps: float,
+               min_seam: float = 0.0, refused: frozenset = frozenset()) -> tuple[list[Template], list[Move]]:
+    """Open blocked slits by moving a face or two to a neighbouring template, instead of a split.
+
+    For each slit (face a, face b: the two faces of a tab-less seam on one template), face a (or
+    b) with the faces that hang from it (at most `MAX_BRANCH` in all, not the other face of the
+    slit) leaves its template and hangs from a face of another template across one of its other
+    sides, where it overlaps nothing there and that template still fits the sheet: the slit
+    becomes a seam between two templates, whose sides can take a tab where the V could not, and
+    the piece count stays. Where no other template borders the face, the branch is re-hung in its
+    own template from another neighbour (across the slit itself, which then folds, or another
+    side: the V moves elsewhere, where it may be wider). The template the branch left keeps its
+    other faces (connected: a branch of its growth tree went). One move per template per call
+    (they do not interfere).
+
+    min_seam, refused : as :func:`leaf_moves`. Returns the new templates (same count and order)
+    and the moves made; the caller places the tabs and keeps what helped.
+    """
+    pieces = [growth_order(t) for t in templates]
+    owner = np.full(mesh.n_faces, -1, np.int64)
+    pos = np.full(mesh.n_faces, -1, np.int64)
+    for i, t in enumerate(pieces):
+        owner[t.faces] = i
+        pos[t.faces] = np.arange(len(t.faces))
+    busy: set[int] = set()
+    moves: list[Move] = []
+    for a, b in slits:
+        done = False
+        for face, other in ((a, b), (b, a)):
+            src = int(owner[face])
+            if src < 0 or src in busy or done:
+                continue
+            tpl = pieces[src]
+            branch = _branch(tpl.parent, int(pos[face]))
+            moving = set(tpl.faces[branch].tolist())
+            if len(branch) > MAX_BRANCH or len(branch) >= len(tpl.faces) or other in moving:
+                continue
+            p = int(tpl.parent[branch[0]])
+            hangs_from = int(tpl.faces[p]) if p >= 0 else -1
+            for side in _hang_sides(mesh, owner, face, src, hangs_from):
+                onto = int(mesh.neighbor[face, side])
+                dst = int(owner[onto])
+                if dst in busy or (face, onto) in refused or onto in moving:
+                    continue
+                if _leaves_short_seam(mesh, owner, moving, src, face, side, min_seam):
+                    continue
+                got = _hang(tpl, branch, side, pieces[dst] if dst != src else None, onto,
+                            int(mesh.neighbor_side[face, side]), sheet, eps)
+                if got is None:
+                    continue
+                rest, grown = got
+                pieces[dst] = grown
+                if dst != src:
+                    pieces[src] = rest
+                    owner[rest.faces], pos[rest.faces] = src, np.arange(len(rest.faces))
+                owner[grown.faces], pos[grown.faces] = dst, np.arange(len(grown.faces))
+                busy |= {src, dst}
+                moves.append(Move(face, side, onto, int(rest.faces[0])))
+                done = True
+                break
+    return [Template(t.faces, t.points, t.parent, k, t.rotation) for k, t in enumerate(pieces)], moves
+
+
+def _hang_sides(mesh, owner: np.ndarray, face: int, src: int, hangs_from: int) -> list[int]:
+    """The sides of `face` (in template `src`, hanging from face `hangs_from`) it can be hung from
+    anew: across to another template first, then to another face of its own template."""
+    other, same = [], []
+    for side in range(3):
+        onto = int(mesh.neighbor[face, side])
+        if onto < 0 or onto == hangs_from or owner[onto] < 0:
+            continue
+        (same if int(owner[onto]) == src else other).append(side)
+    return other + same
