@@ -535,7 +535,8 @@ def _move_for_tabs(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Pro
 
     A trial moves a face on every tab-less seam where one can go, then places the tabs, and is
     kept when fewer seams are left without a tab in all; a move on a template that lost a tab is
-    not tried again. At most `MOVE_ROUNDS` trials."""
+    not tried again. At most `MOVE_ROUNDS` trials. Then the slits left without room, often made
+    by these moves, get :func:`_move_for_slits`."""
     base, moved = tabbed, 0
     refused: set[tuple[int, int]] = set()
     for _ in range(MOVE_ROUNDS):
@@ -555,6 +556,12 @@ def _move_for_tabs(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Pro
             base, moved = trial, moved + len(moves) - len(failed)
         elif not failed:
             break
+    # a face moved within its template leaves a slit where it hung (the V moved): where that one
+    # has no room for a tab either, a face or two moved on (:func:`_move_for_slits`) may find some
+    blocked = _blocked_slits(base.roles, base.ft, list(base.tabless))
+    if blocked:
+        base, more = _move_for_slits(mm, base, sheet, profile, eps, tol, blocked)
+        moved += more
     if base is tabbed:
         return tabbed
     return replace(base, n_split=tabbed.n_split, n_unslit=tabbed.n_unslit, n_merged=tabbed.n_merged, n_moved=moved)

@@ -16,6 +16,7 @@ left is tab-less.
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -643,10 +644,9 @@ class _Room:
     def rescue(self, seam: int) -> bool:
         """Place a tab on `seam` by reshaping the tabs in its way; whether it got one."""
         keys = self._face_free(seam)
-        if not keys:
-            return False
         tries = 0
-        for q, poly, box, _ in self._shapes(seam, keys):
+        listed = ((q, poly, box) for q, poly, box, _ in self._shapes(seam, keys))
+        for q, poly, box in itertools.chain(listed, self._gap_shapes(seam, tabs_too=False)):
             f = self.sf[q]
             t = self.ft_l[f]
             cand = poly
@@ -666,6 +666,31 @@ class _Room:
             return True
         return False
 
+    def _gap_shapes(self, seam: int, tabs_too: bool, skip=frozenset(), extra=()):
+        """(side, polygon, box) of the gap tabs (:func:`gap_shapes`) on `seam`'s sides, biggest
+        first per side, at most GAP_TRIES each: in the gaps between the faces of its template
+        (and its live tabs but those in `skip` if `tabs_too`, and the polygons of `extra`:
+        (template, polygon, axes) triples)."""
+        for q in self.sides.get(seam, []):
+            f = self.sf[q]
+            t = self.ft_l[f]
+            a, b, d, n = self.a[q], self.b[q], self.d[q], self.nrm[q]
+            box = _box(_trapezoid_list(a, b, d, n, (self.tabs.width, 0.0, 0.0, 0.0, 0.0)))
+            polys = [self.grid.lists[k] for k in self.grid.near(t, box, self.eps, f)
+                     if self.grid.face[k] >= 0 or (tabs_too and k not in self.dead and k not in skip)]
+            polys += [p for ot, p, _ in extra if ot == t]
+            length = float(self.length[q])
+            for _, shape in gap_shapes(length, _frame_polys(polys, a, d, n), self.tabs)[:GAP_TRIES]:
+                poly = _trapezoid_list(a, b, d, n, shape)
+                yield q, poly, _box(poly)
+
+    def _all_shapes(self, seam: int, skip: set, extra: list):
+        """(side, polygon, box) of the listed tabs on `seam`, then of its gap tabs among the live
+        tabs but `skip` and the `extra` ones."""
+        for q, poly, box, _ in self._shapes(seam):
+            yield q, poly, box
+        yield from self._gap_shapes(seam, True, skip, extra)
+
     def _reshape(self, hits: list[int], keep: tuple) -> list[LocalTab] | None:
         """New shapes for the tabs in grid slots `hits`, clear of the new tab `keep` =
         (template, polygon) and of each other; None when one has none."""
@@ -677,7 +702,7 @@ class _Room:
             old = self.tab_at[k]
             got = None
             others = [keep_axes] + [(m.template, p, polygon_axes(p)) for m in new for p in [m.polygon.tolist()]]
-            for q, poly, box, _ in self._shapes(old.seam):
+            for q, poly, box in self._all_shapes(old.seam, gone, others):
                 f = self.sf[q]
                 t = self.ft_l[f]
                 cand = poly
