@@ -134,3 +134,68 @@ def test_gap_tabs_on_the_dinosaur_keep_their_sizes_and_overlap_nothing(dino_stra
             poly = t.polygon.tolist()
             assert all(polygons_apart(poly, fp[f].tolist(), 1e-3) for f in faces if f != t.face)
             assert all(polygons_apart(poly, u.polygon.tolist(), 1e-3) for u in group[i + 1:])
+
+
+def _cone_with_flap():
+    """An almost flat open cone (10 faces round an apex, 40 mm across) wrapped whole onto one
+    template, whose last radial seam is a slit about 0.6 mm wide at the rim: no tab fits on either
+    flank. One flank face borders, across its rim edge, a one-face template (a flap). Returns the
+    mesh, the two templates and the slit's faces."""
+    from papertemplates.fabricate.build import _blocked_slits, _tab_net, unfolding_sheet
+    from papertemplates.fabricate.refine import _branch, growth_order
+    from papertemplates.mesh import mesh_from_arrays
+    from papertemplates.tolerance import TOL
+    from papertemplates.unfold import UnfoldOptions, unfold
+    from papertemplates.unfold.net import Template
+
+    n, r, h = 10, 20.0, 2.0
+    v = [(0.0, 0.0, h)] + [(r * np.cos(2 * np.pi * i / n), r * np.sin(2 * np.pi * i / n), 0.0) for i in range(n)]
+    f = [(0, 1 + i, 1 + (i + 1) % n) for i in range(n)]
+    cone = mesh_from_arrays(np.array(v), np.array(f), name="cone")
+    profile = load_profile("a4-print")
+    sheet = unfolding_sheet(profile)
+    (tpl,) = unfold(cone, sheet, UnfoldOptions(strategy=1)).templates
+    eps = TOL.length("overlap", 297.0)
+    tabbed = _tab_net(cone, [tpl], sheet, profile, eps, TOL)
+    (slit,) = _blocked_slits(tabbed.roles, tabbed.ft, list(tabbed.tabless))
+    grown = growth_order(tpl)
+    leaf = next(x for x in slit if len(_branch(grown.parent, int(np.nonzero(grown.faces == x)[0][0]))) == 1)
+    _, vi, vj = f[leaf]
+    out = 1.25 * (np.array(v[vi]) + np.array(v[vj])) / 2
+    out[2] = 0.0
+    mesh = mesh_from_arrays(np.array(v + [tuple(out)]), np.array(f + [(vj, vi, len(v))]), name="cone+flap")
+    p = mesh.vertices[[vj, vi, len(v)]]
+    e = p[1] - p[0]
+    ex = e / np.linalg.norm(e)
+    flat = np.array([[0.0, 0.0], [np.linalg.norm(e), 0.0],
+                     [(p[2] - p[0]) @ ex, -np.linalg.norm((p[2] - p[0]) - ((p[2] - p[0]) @ ex) * ex)]])
+    # with the winding the unfolder gives its faces (the mirror image would fold inside out)
+    flap = Template(np.array([n]), flat[None], np.array([-1]), 1, 0.0)
+    return mesh, [tpl, flap], slit, sheet, profile, eps
+
+
+def test_a_blocked_slit_opens_by_moving_its_face_to_the_neighbouring_template(monkeypatch):
+    """The repair smaller than a split: the slit's leaf face moves onto the flap across its rim
+    edge; the slit becomes a seam between two templates with a tab within its sizes, clear of
+    every face, and the piece count stays 2. Without the move the cone is split (3 pieces)."""
+    from papertemplates.fabricate import build
+    from papertemplates.tolerance import TOL
+
+    mesh, local, slit, sheet, profile, eps = _cone_with_flap()
+    tabbed, _ = build._split_for_tabs(mesh, local, sheet, profile, eps, TOL)
+    assert tabbed.n_unslit == 1 and tabbed.n_split == 0 and len(tabbed.templates) == 2
+    assert not build._blocked_slits(tabbed.roles, tabbed.ft, list(tabbed.tabless))
+    # the slit's edge now carries a tab, within the sizes and clear of its template's faces
+    a, b = slit
+    edge = mesh.face_edges[a][np.isin(mesh.face_edges[a], mesh.face_edges[b])][0]
+    (tab,) = [t for t in tabbed.tabs if t.edge == edge]
+    length, width = tab_size(tab.polygon)
+    assert length >= profile.tabs.min_length and width >= profile.tabs.min_width
+    mates = np.nonzero(tabbed.ft == tab.template)[0]
+    assert all(polygons_apart(tab.polygon.tolist(), tabbed.fp[x].tolist(), 1e-3) for x in mates if x != tab.face)
+    assert int(tabbed.ft[a]) != int(tabbed.ft[b])
+    assert not tabbed.tabless
+
+    monkeypatch.setattr(build, "SLIT_MOVE_ROUNDS", 0)
+    split, _ = build._split_for_tabs(mesh, local, sheet, profile, eps, TOL)
+    assert split.n_split >= 1 and len(split.templates) >= 3 and split.n_unslit == 0
