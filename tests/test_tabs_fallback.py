@@ -7,9 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shapely.geometry import Polygon
 
 from papertemplates.config import load_profile
-from papertemplates.fabricate.tabs import (_corner_conflict, _trapezoid_list, candidate_shapes, gap_shapes,
+from papertemplates.fabricate.tabs import (GAP_CLEAR, _corner_conflict, _trapezoid_list, candidate_shapes, gap_shapes,
                                            tab_size)
 from papertemplates.geometry import polygons_apart
 
@@ -39,7 +40,8 @@ def _within_sizes(poly):
 def test_gap_tab_slides_between_two_obstacles_where_no_listed_shape_fits():
     """A 10 mm seam with obstacles over its first 3.2 mm and its last 3 mm (a face of its own
     template on each side, reaching 6 mm out): every listed shape (centred, pulled back by 15,
-    30, 45 or 60 % from one or both ends) meets one; the gap tab fills the 3.8 mm between."""
+    30, 45 or 60 % from one or both ends) meets one; the gap tab fills the 3.8 mm between, but
+    for GAP_CLEAR of paper each side (a cut a blade can follow apart from the face's)."""
     length = 10.0
     obstacles = [_square(-2.0, 3.2, 0.0, 6.0), _square(7.0, 12.0, 0.0, 6.0)]
     listed = [s for _, s in candidate_shapes(length, TABS)]
@@ -49,9 +51,11 @@ def test_gap_tab_slides_between_two_obstacles_where_no_listed_shape_fits():
     area, best = shapes[0]
     poly = _poly(length, best)
     assert _clear(poly, obstacles) and _within_sizes(poly)
-    # the whole gap at full width with square ends: 3.8 x 5 mm
-    assert tab_size(poly) == pytest.approx((3.8, TABS.width), abs=1e-5)
-    assert area == pytest.approx(3.8 * TABS.width, abs=1e-4)
+    # the whole gap, less GAP_CLEAR of paper to each obstacle, at full width with square ends
+    gap = 3.8 - 2 * GAP_CLEAR
+    assert tab_size(poly) == pytest.approx((gap, TABS.width), abs=1e-5)
+    assert area == pytest.approx(gap * TABS.width, abs=1e-4)
+    assert min(Polygon(poly).distance(Polygon(o)) for o in obstacles) == pytest.approx(GAP_CLEAR, abs=1e-6)
     for _, s in shapes:                                   # every shape offered keeps the rules
         p = _poly(length, s)
         assert _within_sizes(p) and _clear(p, obstacles)
@@ -63,10 +67,13 @@ def test_no_gap_tab_where_the_gap_is_shorter_than_min_length_or_narrower_than_mi
     assert gap_shapes(length, [_square(-1.0, 3.6, 0.0, 6.0), _square(6.5, 11.0, 0.0, 6.0)], TABS) == []
     # a bar 1.4 mm out along the whole seam: under tabs.min_width 1.5 mm everywhere
     assert gap_shapes(length, [_square(-1.0, 11.0, 1.4, 6.0)], TABS) == []
-    # 1.6 mm out: a min_width tab along the whole seam, square-ended or not
-    shapes = gap_shapes(length, [_square(-1.0, 11.0, 1.6, 6.0)], TABS)
-    assert shapes and all(s[0] <= 1.6 for _, s in shapes)
-    assert all(_clear(_poly(length, s), [_square(-1.0, 11.0, 1.6, 6.0)]) for _, s in shapes)
+    # 1.6 mm out: min_width and GAP_CLEAR above it do not fit under it
+    assert gap_shapes(length, [_square(-1.0, 11.0, 1.6, 6.0)], TABS) == []
+    # 1.8 mm out: a min_width tab along the whole seam, GAP_CLEAR under the bar
+    bar = [_square(-1.0, 11.0, 1.8, 6.0)]
+    shapes = gap_shapes(length, bar, TABS)
+    assert shapes and all(s[0] <= 1.8 - GAP_CLEAR + 1e-9 for _, s in shapes)
+    assert all(_clear(_poly(length, s), bar) for _, s in shapes)
     # too short a seam
     assert gap_shapes(2.9, [], TABS) == []
 

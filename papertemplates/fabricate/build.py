@@ -464,7 +464,11 @@ def _split_for_tabs(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: 
 
 
 #: trials of opening blocked slits by moving faces (each re-places the tabs of the templates it changed)
-SLIT_MOVE_ROUNDS = 3
+SLIT_MOVE_ROUNDS = 1
+#: slits a trial tries to open by moves, at most: the trial re-places the tabs of every template
+#: it changes, and on a net with hundreds of slits (strategy 1) the moves opened few of them for
+#: the time of a whole placement (dinosaur 150 mm: 2 of 250 for 1 s of CPU); those get split
+SLIT_MOVES_MAX = 24
 
 
 def _move_for_slits(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Profile, eps: float,
@@ -472,26 +476,30 @@ def _move_for_slits(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Pr
     """Open blocked slits (tab-less seams with both sides on one template) by moving a face or two
     to a neighbouring template (:func:`slit_moves`) instead of splitting the template.
 
-    A trial makes the moves, places the tabs and is kept when no moved face's template lost a
-    tab and fewer slits are blocked; a move that cost a tab is refused and the others tried
-    again. At most `SLIT_MOVE_ROUNDS` trials. Returns the templates and the faces moved."""
+    A trial makes the moves, places the tabs and is kept when fewer slits are blocked and no more
+    seams are tab-less in all; a move whose templates lost a tab is not tried again (nor, when the
+    trial is not kept, any of its moves). At most `SLIT_MOVE_ROUNDS` trials (each re-places the
+    tabs of the templates it changed: on strategy 1's many slits the time of the whole step).
+    Returns the templates and the faces moved (those of costly moves not counted)."""
     base, moved = tabbed, 0
     refused: set[tuple[int, int]] = set()
     for _ in range(SLIT_MOVE_ROUNDS):
         if not blocked:
             break
-        cand, moves = slit_moves(mm, list(base.templates), blocked, sheet, eps, profile.tabs.min_length,
-                                 frozenset(refused))
+        cand, moves = slit_moves(mm, list(base.templates), blocked[:SLIT_MOVES_MAX], sheet, eps,
+                                 profile.tabs.min_length, frozenset(refused))
         if not moves:
             break
         trial = _retab(mm, base, cand, sheet, profile, eps, tol)
         bad = _templates_worse(trial, base)
         failed = {m for m in moves if int(trial.ft[m.onto]) in bad or int(trial.ft[m.donor]) in bad}
         left = _blocked_slits(trial.roles, trial.ft, list(trial.tabless))
-        if not failed and len(left) < len(blocked) and len(trial.tabless) <= len(base.tabless):
-            base, moved, blocked = trial, moved + len(moves), left
+        refused |= {m.key for m in failed}
+        if len(left) < len(blocked) and len(trial.tabless) <= len(base.tabless):
+            # fewer blocked slits and no more tab-less seams in all: kept, a costly move with it
+            base, moved, blocked = trial, moved + len(moves) - len(failed), left
             continue
-        refused |= {m.key for m in (failed or moves)}
+        refused |= {m.key for m in moves}
     return base, moved
 
 

@@ -571,12 +571,11 @@ def slit_moves(mesh, templates: list[Template], slits: list[tuple[int, int]], sh
     min_seam, refused : as :func:`leaf_moves`. Returns the new templates (same count and order)
     and the moves made; the caller places the tabs and keeps what helped.
     """
-    pieces = [growth_order(t) for t in templates]
+    pieces = list(templates)
     owner = np.full(mesh.n_faces, -1, np.int64)
-    pos = np.full(mesh.n_faces, -1, np.int64)
     for i, t in enumerate(pieces):
         owner[t.faces] = i
-        pos[t.faces] = np.arange(len(t.faces))
+    ordered: set[int] = set()                 # templates put in growth order (only those needed)
     busy: set[int] = set()
     moves: list[Move] = []
     for a, b in slits:
@@ -585,8 +584,11 @@ def slit_moves(mesh, templates: list[Template], slits: list[tuple[int, int]], sh
             src = int(owner[face])
             if src < 0 or src in busy or done:
                 continue
+            if src not in ordered:
+                pieces[src] = growth_order(pieces[src])
+                ordered.add(src)
             tpl = pieces[src]
-            branch = _branch(tpl.parent, int(pos[face]))
+            branch = _branch(tpl.parent, int(np.nonzero(tpl.faces == face)[0][0]))
             moving = set(tpl.faces[branch].tolist())
             if len(branch) > MAX_BRANCH or len(branch) >= len(tpl.faces) or other in moving:
                 continue
@@ -607,8 +609,8 @@ def slit_moves(mesh, templates: list[Template], slits: list[tuple[int, int]], sh
                 pieces[dst] = grown
                 if dst != src:
                     pieces[src] = rest
-                    owner[rest.faces], pos[rest.faces] = src, np.arange(len(rest.faces))
-                owner[grown.faces], pos[grown.faces] = dst, np.arange(len(grown.faces))
+                    owner[rest.faces] = src
+                owner[grown.faces] = dst
                 busy |= {src, dst}
                 moves.append(Move(face, side, onto, int(rest.faces[0])))
                 done = True

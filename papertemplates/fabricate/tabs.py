@@ -726,7 +726,11 @@ class _Room:
 GAP_ANGLES = (60.0, 75.0, 90.0, 30.0, 15.0)
 #: widths the gap search tries, as fractions of the way from tabs.min_width up to tabs.width
 GAP_WIDTHS = (1.0, 0.5, 0.0)
-#: mm kept between a gap tab and the obstacles beside it (they may then touch, never overlap)
+#: mm of paper kept between a gap tab and the faces and tabs beside and above it: the gap tab is
+#: pushed right against them, and a cut along another cut (or a hair from it) is one a blade
+#: cannot follow twice and the outline cannot tell apart (outline.GRID)
+GAP_CLEAR = 0.2
+#: mm: a face reaching less than this over the seam's line is rounding, not an obstacle
 GAP_MARGIN = 1e-6
 #: gap tabs verified per side (the collision test of every other tab), biggest first
 GAP_TRIES = 6
@@ -735,8 +739,9 @@ GAP_TRIES = 6
 def _clip_band(poly: list, w: float) -> list:
     """The part of convex polygon `poly` ((u, v) lists, the seam frame) with 0 < v < w, as the
     list of its corners (empty when it misses the band). Sutherland-Hodgman on two lines; the
-    band is narrowed by GAP_MARGIN each side, so a face that only touches the seam's line (a
-    float's error across it) does not count."""
+    band starts GAP_MARGIN off the seam's line, so a face that only touches it (a float's error
+    across) does not count, and reaches GAP_CLEAR past the tab's top, so the tab keeps that
+    clearance above too."""
     def clip(pts, keep, cross):
         out = []
         n = len(pts)
@@ -752,9 +757,16 @@ def _clip_band(poly: list, w: float) -> list:
     def at(level):
         return lambda p, q: (p[0] + (q[0] - p[0]) * (level - p[1]) / (q[1] - p[1]), level)
 
-    lo, hi = GAP_MARGIN, w - GAP_MARGIN
+    lo, hi = GAP_MARGIN, w + GAP_CLEAR
     pts = clip(poly, lambda p: p[1] > lo, at(lo))
     return clip(pts, lambda p: p[1] < hi, at(hi)) if pts else []
+
+
+@functools.lru_cache(maxsize=16)
+def _gap_cots(angle: float) -> tuple[float, ...]:
+    """Side runs per mm of width (cot of the side angle) the gap search tries: the profile's
+    `angle` and :data:`GAP_ANGLES`."""
+    return tuple(0.0 if a >= 89.999 else 1.0 / math.tan(math.radians(a)) for a in (angle, *GAP_ANGLES))
 
 
 def gap_shapes(length: float, obstacles: list, tabs: TabsProfile) -> list[tuple[float, tuple]]:
@@ -777,18 +789,22 @@ def gap_shapes(length: float, obstacles: list, tabs: TabsProfile) -> list[tuple[
     if length < lo_len:
         return []
     w_min = tabs.min_width + SIZE_SLACK
-    widths = sorted({w_min + f * max(0.0, tabs.width - w_min) for f in GAP_WIDTHS}, reverse=True)
-    cots = [0.0 if a >= 89.999 else 1.0 / math.tan(math.radians(a)) for a in (tabs.angle, *GAP_ANGLES)]
+    # narrowest first: a wider tab of the same base and sides contains the narrower one, so where
+    # no min_width tab fits no wider one does (most calls are on seams with no room at all)
+    widths = sorted({w_min + f * max(0.0, tabs.width - w_min) for f in GAP_WIDTHS})
+    cots = _gap_cots(tabs.angle)
     best: dict[tuple, tuple[float, tuple]] = {}
     for w in widths:
+        if w > w_min and not best:
+            break
         parts = [p for p in (_clip_band(o, w) for o in obstacles) if p]
         for c0 in cots:
-            left = [max(u - c0 * v for u, v in p) + GAP_MARGIN for p in parts]
+            left = [max(u - c0 * v for u, v in p) + GAP_CLEAR for p in parts]
             starts = sorted({0.0, *(x for x in left if 0.0 < x < length)})
             for c1 in cots:
                 if w * (c0 + c1) > 0.8 * length:
                     continue
-                right = [min(u + c1 * v for u, v in p) - GAP_MARGIN for p in parts]
+                right = [min(u + c1 * v for u, v in p) - GAP_CLEAR for p in parts]
                 need = max(lo_len, w * (c0 + c1) / 0.8)     # the top at least a fifth of the base
                 for u0 in starts:
                     u1 = min([length] + [r for x, r in zip(left, right) if x > u0])
