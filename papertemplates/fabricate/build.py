@@ -465,9 +465,10 @@ def _split_for_tabs(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: 
 
 #: trials of opening blocked slits by moving faces (each re-places the tabs of the templates it changed)
 SLIT_MOVE_ROUNDS = 1
-#: slits a trial tries to open by moves, at most: the trial re-places the tabs of every template
-#: it changes, and on a net with hundreds of slits (strategy 1) the moves opened few of them for
-#: the time of a whole placement (dinosaur 150 mm: 2 of 250 for 1 s of CPU); those get split
+#: a net with more blocked slits than this is split without trying moves first: a trial re-places
+#: the tabs of every template it changes, and on strategy 1's hundreds of slits the moves opened
+#: few (dinosaur 150 mm: 2 of 250, for 1 s of CPU, a fifth of fab's time); the optimizer's nets
+#: have a handful
 SLIT_MOVES_MAX = 24
 
 
@@ -479,15 +480,17 @@ def _move_for_slits(mm: Mesh, tabbed: TabbedTemplates, sheet: Sheet, profile: Pr
     A trial makes the moves, places the tabs and is kept when fewer slits are blocked and no more
     seams are tab-less in all; a move whose templates lost a tab is not tried again (nor, when the
     trial is not kept, any of its moves). At most `SLIT_MOVE_ROUNDS` trials (each re-places the
-    tabs of the templates it changed: on strategy 1's many slits the time of the whole step).
+    tabs of the templates it changed), none on a net of more than `SLIT_MOVES_MAX` slits.
     Returns the templates and the faces moved (those of costly moves not counted)."""
     base, moved = tabbed, 0
+    if len(blocked) > SLIT_MOVES_MAX:
+        return base, moved                    # a net of many slits: they are split
     refused: set[tuple[int, int]] = set()
     for _ in range(SLIT_MOVE_ROUNDS):
         if not blocked:
             break
-        cand, moves = slit_moves(mm, list(base.templates), blocked[:SLIT_MOVES_MAX], sheet, eps,
-                                 profile.tabs.min_length, frozenset(refused))
+        cand, moves = slit_moves(mm, list(base.templates), blocked, sheet, eps, profile.tabs.min_length,
+                                 frozenset(refused))
         if not moves:
             break
         trial = _retab(mm, base, cand, sheet, profile, eps, tol)
