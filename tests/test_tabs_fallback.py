@@ -118,14 +118,15 @@ def dino_strategy1():
 
 def test_gap_tabs_on_the_dinosaur_keep_their_sizes_and_overlap_nothing(dino_strategy1, monkeypatch):
     """On the dinosaur's strategy-1 net the gap fallback gives tabs to seams no listed shape fits
-    (more tabs than without it), and every tab, those included, keeps its minimum sizes and
-    overlaps no face and no other tab of its template (the separating-axis test)."""
+    (more tabs than without it), and every tab, those included, keeps its minimum sizes, overlaps
+    no face and no other tab of its template (the separating-axis test)."""
     from papertemplates.fabricate import tabs as tabs_mod
 
     mm, roles, ft, fp, tabs, eps = dino_strategy1
-    placed, tabless = tabs_mod.place_tabs(mm, roles, ft, fp, tabs, eps)
+    # the placement and free_tabless (which reshapes tabs into gap tabs too), as fab runs them
+    placed, tabless = tabs_mod.place_all_tabs(mm, roles, ft, fp, tabs, eps)
     monkeypatch.setattr(tabs_mod, "GAP_TRIES", 0)
-    _, tabless_listed = tabs_mod.place_tabs(mm, roles, ft, fp, tabs, eps)
+    _, tabless_listed = tabs_mod.place_all_tabs(mm, roles, ft, fp, tabs, eps)
     monkeypatch.undo()
     assert len(tabless) < len(tabless_listed) - 10
     seams = [t.seam for t in placed]
