@@ -1,7 +1,7 @@
 """Why seams stay without a tab (issue 9, session 11): fab's net and tabs, then each tab-less seam
 at least tabs.min_length long classified by what blocks its smallest tab on each side.
 
-    PAPERTEMPLATES_OPTIMIZE_STEPS=1500 python benchmarks/tabless_why.py dino-mc5492.obj [--height 200mm]
+    PAPERTEMPLATES_OPTIMIZE_STEPS=1500 python benchmarks/tabless_why.py dino-mc5492.obj [--height 200mm] [--set K=V]
 
 For each such seam and side: the smallest tab (min_length x min_width, the steepest side angle)
 slid along the seam in 0.1 mm steps; whether some position is free of faces (so only tabs block
@@ -108,8 +108,9 @@ def main() -> None:
     ap.add_argument("meshes", nargs="+")
     ap.add_argument("--height", default="200mm")
     ap.add_argument("--profile", default="a4-print")
+    ap.add_argument("--set", dest="sets", action="append", default=[], help="KEY=VALUE, e.g. unfold.strategy=1")
     args = ap.parse_args()
-    profile = load_profile(args.profile, [f"model.height={args.height}"])
+    profile = load_profile(args.profile, [f"model.height={args.height}", *args.sets])
     steps = os.environ.get(build.STEPS_ENV) or "default"
     for name in args.meshes:
         path = Path(name) if Path(name).exists() else DATA / name
