@@ -500,6 +500,11 @@ class RasterPacker:
         self._bbox.append((self.nh, self.nw, 0, 0))
         return len(self.sheets) - 1
 
+    def put(self, s: int, mask: np.ndarray, dj: int, di: int, geom=None) -> None:
+        """Place `mask` at pixel (dj, di) of sheet s unchecked (the caller knows it is free and
+        inside), with its true shape `geom` for later checks when spots are checked exactly."""
+        self._fill(s, mask, dj, di, geom)
+
     def _fill(self, s, mask, dj, di, geom=None):
         if geom is not None:
             shapely.prepare(geom)

@@ -292,6 +292,105 @@ def _fits_last(money: _Budget, out: list[int], rest: list[int]):
     return None
 
 
+#: a sheet opened by a large shape tries it at each rotation in these corners of the empty sheet
+#: (top-left and top-right: with every rotation turned half a turn too, the other two corners are
+#: the same packings turned over)
+SEED_CORNERS = ("top-left",)
+#: the large shapes still to place that an opening is judged by (the largest first)
+SEED_PARTNERS = 6
+#: shapes whose smallest enclosing rectangle covers this share of the area open sheets by the
+#: search of :func:`_opening` (the share of :data:`papertemplates.layout.LARGE_SHARE`'s 24 rotations)
+SEED_SHARE = 0.08
+
+
+def _seeded(grid: Grid, order: list[int], areas, boxes, index: int = 0) -> Packing:
+    """Sheet by sheet: each sheet opens with the largest shape left, at the rotation and corner
+    (:func:`_opening`) that lets the most area of the next sprawling shapes join it, and then takes
+    every shape left that fits, in `order` (first fit on this one sheet).
+
+    First fit opens a sheet with its shape at the first rotation that fits, in the corner; two
+    sprawling trees share a sheet only at a few rotations of both (the bunny at 200 mm), which
+    the opening search tries.
+
+    boxes : (n,) float64 areas of the shapes' smallest enclosing rectangles (which shapes sprawl:
+      :data:`SEED_SHARE`)
+    """
+    cells = grid.width * grid.height
+    sprawl = [boxes[i] >= SEED_SHARE * cells for i in range(len(grid.shapes))]
+    spots: list = [None] * len(grid.shapes)
+    left = list(order)
+    sheet = 0
+    while left:
+        packer, got = _opening(grid, left, areas, sprawl)
+        if packer is None:
+            left = left[1:]              # the largest shape left fits no empty sheet: it goes alone
+            continue
+        for i in left:
+            if i not in got:
+                sh = grid.shapes[i]
+                spot = packer.place(sh.makers, new_sheet_ok=False, bounds=sh.bounds,
+                                    score=TOP_LEFT, cache=sh.cache, exact=grid.exact(i))
+                if spot is not None:
+                    got[i] = spot[1:]
+        for i, (r, dj, di) in got.items():
+            spots[i] = (sheet, r, dj, di, index)
+        left = [i for i in left if i not in got]
+        sheet += 1
+    return Packing(tuple(spots), sheet)
+
+
+def _opening(grid: Grid, left: list[int], areas, sprawl: list[bool]):
+    """A one-sheet packer holding ``left[0]`` and the sprawling shapes of `left` it lets in, and
+    what they got (shape -> (rotation, dj, di)); (None, {}) when ``left[0]`` fits no empty sheet.
+
+    A sprawling ``left[0]`` tries each rotation in each of :data:`SEED_CORNERS`, judged by the area
+    of the next :data:`SEED_PARTNERS` sprawling shapes that then fit (first fit, top-left spots, in
+    `left`'s order); the first best wins. Another takes its first rotation that fits, top-left.
+    """
+    first = left[0]
+    sh = grid.shapes[first]
+    partners = [i for i in left[1:] if sprawl[i]][:SEED_PARTNERS] if sprawl[first] else []
+    total = sum(areas[i] for i in partners)
+    best = (None, {}, -1.0)
+    for r in range(len(sh.bounds)):
+        mask, _, _ = sh.raster(r)
+        for corner in SEED_CORNERS if partners else SEED_CORNERS[:1]:
+            got = _open_at(grid, first, r, mask, corner, partners, areas, total, best[2])
+            if got is not None and got[2] > best[2] + 1e-9:
+                best = got
+        if best[0] is not None and (not partners or best[2] >= total - 1e-9):
+            break                        # nothing to judge by, or every partner joined: none does better
+    return best[0], best[1]
+
+
+def _open_at(grid: Grid, first: int, r: int, mask: np.ndarray, corner: str, partners: list[int], areas,
+             total: float, beat: float):
+    """(packer, shape -> (rotation, dj, di), area joined) of shape `first` at rotation r in
+    `corner` of an empty sheet with `partners` placed after it, or None when it does not fit
+    the sheet or the partners cannot join more than `beat` (they are tried no further)."""
+    packer = grid.packer()
+    if mask.shape[0] > packer.nh or mask.shape[1] > packer.nw:
+        return None
+    packer.add_sheet()
+    di = 0 if corner == "top-left" else packer.nw - mask.shape[1]
+    exact = grid.exact(first)
+    packer.put(0, mask, 0, di, None if exact is None else exact(r, 0, di))
+    got = {first: (r, 0, di)}
+    joined, missed = 0.0, 0.0
+    for i in partners:
+        if total - missed <= beat + 1e-9:
+            return None                  # what is left to join cannot beat the best opening
+        p = grid.shapes[i]
+        spot = packer.place(p.makers, new_sheet_ok=False, bounds=p.bounds, score=TOP_LEFT,
+                            cache=p.cache, exact=grid.exact(i))
+        if spot is None:
+            missed += areas[i]
+        else:
+            got[i] = spot[1:]
+            joined += areas[i]
+    return packer, got, joined
+
+
 def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attempts=ATTEMPTS) -> Packing:
     """The packing with the fewest sheets this search finds (see the module's docstring).
 
@@ -309,6 +408,12 @@ def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attem
     tries = [(grid, order, score, 0) for order, score in attempts]
     best = _attempt(grid, orders[tries[0][1]], tries[0][2], 0)
     best_key = _key(grids, best)
+    if best_key[0] > floor and sum(b >= SEED_SHARE * grid.width * grid.height for b in boxes) >= 2:
+        # sheets opened so that large shapes pair up (see :func:`_seeded`)
+        got = _seeded(grid, orders["area"], areas, boxes, 0)
+        key = _key(grids, got)
+        if key < best_key:
+            best, best_key = got, key
     k = 0
     while best_key[0] > floor:          # no packing has fewer sheets than the area needs
         if k == len(attempts) - 1 and fine is not grid and _light(_shares(grids, best)):
