@@ -238,3 +238,55 @@ def test_many_shapes_are_packed_on_the_conservative_rasters_alone(monkeypatch):
     monkeypatch.setattr(layout, "EXACT_MAX_SHAPES", len(shapes))
     monkeypatch.setattr(layout, "EXACT_REACH", None)
     assert pack(shapes, w, h, gap=gap, origin=origin) == capped
+
+
+def _cross_or_corner():
+    """Shape A on a 10 x 10 pixel sheet: at rotation 0 a cross of bars 2 pixels wide through the
+    middle (the four 4 x 4 quarters it leaves hold no 5 x 5 square), at rotation 1 the same 36
+    pixels as bars along the top and left edges (a 8 x 8 corner free)."""
+    cross = np.zeros((10, 10), dtype=bool)
+    cross[4:6, :] = cross[:, 4:6] = True
+    corner = np.zeros((10, 10), dtype=bool)
+    corner[0:2, :] = corner[:, 0:2] = True
+    square = np.ones((5, 5), dtype=bool)
+    a = search.ShapeRasters(lambda r: ((cross, corner)[r], 0.0, 0.0), [(36, 10, 10), (36, 10, 10)])
+    b = search.ShapeRasters(lambda r: (square, 0.0, 0.0), [(25, 5, 5)])
+    return search.Grid([a, b], 10.0, 10.0, 1.0), [36.0, 25.0], [100.0, 25.0]
+
+
+def test_a_seeded_sheet_opens_with_the_rotation_that_lets_the_next_sprawling_shape_in():
+    grid, areas, boxes = _cross_or_corner()
+    # first fit: the cross (the first rotation that fits) in the corner, the square on a sheet of its own
+    first_fit = search._attempt(grid, [0, 1], search.TOP_LEFT)
+    assert first_fit.sheets == 2 and first_fit.spots[0][:2] == (0, 0)
+    seeded = search._seeded(grid, [0, 1], areas, boxes)
+    assert seeded.sheets == 1
+    assert seeded.spots[0] == (0, 1, 0, 0, 0)           # the corner bars, at the sheet's corner
+    _, r, dj, di, _ = seeded.spots[1]
+    cover = np.zeros((10, 10), dtype=int)
+    cover[0:2, :] += 1
+    cover[2:, 0:2] += 1
+    cover[dj:dj + 5, di:di + 5] += 1
+    assert cover.max() == 1 and cover.sum() == 36 + 25
+    # and the search keeps it: fewer sheets than first fit
+    assert search.nest(grid, grid, areas, boxes).sheets == 1
+
+
+def test_shapes_that_do_not_sprawl_are_not_seeded():
+    grid, areas, _ = _cross_or_corner()
+    # enclosing rectangles under SEED_SHARE of the sheet: first fit alone, the two sheets it gives
+    assert search.nest(grid, grid, areas, [5.0, 5.0]).sheets == 2
+
+
+def test_the_default_run_bunny_net_on_six_pages_not_seven(monkeypatch):
+    # fab's default run (30 s optimizer, quiet machine, 37 pieces; session 11): first fit and the
+    # drain gave 7 pages, the seeded packing 6; issue 9 asks 5 (not reached on this net)
+    shapes, w, h, gap, origin = _load("bunny-200mm-default.npz")
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 6 and sum(len(g) for g in by_sheet.values()) == len(shapes) == 37
+    assert pack(shapes, w, h, gap=gap, origin=origin) == placed          # deterministic
+    monkeypatch.setattr(search, "SEED_SHARE", 2.0)                       # no shape sprawls: no seeding
+    unseeded = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, unseeded, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 7

@@ -6,6 +6,10 @@ depends on the order and on the spot chosen on a sheet, so :func:`nest` runs
 :data:`ATTEMPTS` (by default only the packer of old: decreasing area, top-most then
 left-most spot, so the search is never worse than it) and keeps the fewest sheets.
 
+When two or more shapes sprawl (:data:`SEED_SHARE`), :func:`_seeded` packs sheet by sheet
+too, each sheet opened at the rotation of its largest shape that lets most of the next
+sprawling shapes join it; it is kept when it has fewer sheets or a lighter last one.
+
 A light last sheet (:data:`LIGHT`) may vanish on a grid of half the pixel, whose
 rasters waste less room around each shape (the conservative raster keeps about
 ``gap + 1.9 pixel`` between shapes): the shapes are packed once more on it. Then
@@ -292,11 +296,13 @@ def _fits_last(money: _Budget, out: list[int], rest: list[int]):
     return None
 
 
-#: a sheet opened by a large shape tries it at each rotation in these corners of the empty sheet
-#: (top-left and top-right: with every rotation turned half a turn too, the other two corners are
-#: the same packings turned over)
+#: a sheet opened by a sprawling shape tries it at each rotation in these corners of the empty
+#: sheet ("top-left", "top-right"; with every rotation turned half a turn too the other two are
+#: the same packings turned over): the top-right corner too cost twice the time and won no page
+#: on the bunny's outlines (tests/data/outlines)
 SEED_CORNERS = ("top-left",)
-#: the large shapes still to place that an opening is judged by (the largest first)
+#: the sprawling shapes still to place that an opening is judged by (the largest first): 3 left the
+#: default-run bunny at 200 mm on 7 pages, 6 and 10 gave 6
 SEED_PARTNERS = 6
 #: shapes whose smallest enclosing rectangle covers this share of the area open sheets by the
 #: search of :func:`_opening` (the share of :data:`papertemplates.layout.LARGE_SHARE`'s 24 rotations)
