@@ -357,7 +357,7 @@ def _opening(grid: Grid, left: list[int], areas, sprawl: list[bool]):
     sh = grid.shapes[first]
     partners = [i for i in left[1:] if sprawl[i]][:SEED_PARTNERS] if sprawl[first] else []
     total = sum(areas[i] for i in partners)
-    best = (None, {}, -1.0)
+    best: tuple[RasterPacker | None, dict[int, tuple[int, int, int]], float] = (None, {}, -1.0)
     for r in range(len(sh.bounds)):
         mask, _, _ = sh.raster(r)
         for corner in SEED_CORNERS if partners else SEED_CORNERS[:1]:
