@@ -309,7 +309,7 @@ SEED_PARTNERS = 6
 SEED_SHARE = 0.08
 
 
-def _seeded(grid: Grid, order: list[int], areas, boxes, index: int = 0) -> Packing:
+def _seeded(grid: Grid, order: list[int], areas, boxes, index: int = 0, beat: int | None = None) -> Packing | None:
     """Sheet by sheet: each sheet opens with the largest shape left, at the rotation and corner
     (:func:`_opening`) that lets the most area of the next sprawling shapes join it, and then takes
     every shape left that fits, in `order` (first fit on this one sheet).
@@ -320,6 +320,8 @@ def _seeded(grid: Grid, order: list[int], areas, boxes, index: int = 0) -> Packi
 
     boxes : (n,) float64 areas of the shapes' smallest enclosing rectangles (which shapes sprawl:
       :data:`SEED_SHARE`)
+    beat : None when the packing cannot have fewer sheets than this (the sheets so far and the
+      area of the shapes left say so), the search given up there
     """
     cells = grid.width * grid.height
     sprawl = [boxes[i] >= SEED_SHARE * cells for i in range(len(grid.shapes))]
@@ -327,6 +329,8 @@ def _seeded(grid: Grid, order: list[int], areas, boxes, index: int = 0) -> Packi
     left = list(order)
     sheet = 0
     while left:
+        if beat is not None and sheet + math.ceil(sum(areas[i] for i in left) / cells - 1e-9) >= beat:
+            return None
         packer, got = _opening(grid, left, areas, sprawl)
         if packer is None:
             left = left[1:]              # the largest shape left fits no empty sheet: it goes alone
@@ -415,11 +419,12 @@ def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attem
     best = _attempt(grid, orders[tries[0][1]], tries[0][2], 0)
     best_key = _key(grids, best)
     if best_key[0] > floor and sum(b >= SEED_SHARE * grid.width * grid.height for b in boxes) >= 2:
-        # sheets opened so that large shapes pair up (see :func:`_seeded`)
-        got = _seeded(grid, orders["area"], areas, boxes, 0)
-        key = _key(grids, got)
-        if key < best_key:
-            best, best_key = got, key
+        # sheets opened so that sprawling shapes pair up (see :func:`_seeded`); kept only with
+        # fewer sheets: a lighter last sheet alone wins no page but costs the finer grid's packing
+        # and the drain (~7 s CPU, none won on the bunny's outlines)
+        got = _seeded(grid, orders["area"], areas, boxes, 0, beat=best_key[0])
+        if got is not None and _key(grids, got)[0] < best_key[0]:
+            best, best_key = got, _key(grids, got)
     k = 0
     while best_key[0] > floor:          # no packing has fewer sheets than the area needs
         if k == len(attempts) - 1 and fine is not grid and _light(_shares(grids, best)):
