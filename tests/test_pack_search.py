@@ -290,3 +290,15 @@ def test_the_default_run_bunny_net_on_six_pages_not_seven(monkeypatch):
     unseeded = pack(shapes, w, h, gap=gap, origin=origin)
     bad, by_sheet = _problems(shapes, unseeded, w, h, gap, origin)
     assert bad == [] and len(by_sheet) == 7
+
+
+def test_a_28_piece_bunny_net_on_six_pages_by_the_seeded_packing_in_box_order(monkeypatch):
+    # fab's net at 2000 steps, seed 1 (28 pieces, session 11): first fit, the drain and the seeded
+    # packing by decreasing area give 7 pages; by decreasing enclosing rectangle 6
+    shapes, w, h, gap, origin = _load("bunny-200mm-steps2000-seed1.npz")
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and sorted(by_sheet) == [0, 1, 2, 3, 4, 5] and len(shapes) == 28
+    monkeypatch.setattr(search, "SEED_ORDERS", ("area",))
+    bad, by_sheet = _problems(shapes, pack(shapes, w, h, gap=gap, origin=origin), w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 7

@@ -304,6 +304,10 @@ SEED_CORNERS = ("top-left",)
 #: the sprawling shapes still to place that an opening is judged by (the largest first): 3 left the
 #: default-run bunny at 200 mm on 7 pages, 6 and 10 gave 6
 SEED_PARTNERS = 6
+#: orders of the seeded packings, each kept when it has fewer sheets than the best before it
+#: (decreasing area, then decreasing enclosing rectangle: 7 -> 6 pages on a 28-piece bunny net
+#: at 200 mm where decreasing area stayed on 7)
+SEED_ORDERS = ("area", "box")
 #: shapes whose smallest enclosing rectangle covers this share of the area open sheets by the
 #: search of :func:`_opening` (the share of :data:`papertemplates.layout.LARGE_SHARE`'s 24 rotations)
 SEED_SHARE = 0.08
@@ -422,9 +426,10 @@ def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attem
         # sheets opened so that sprawling shapes pair up (see :func:`_seeded`); kept only with
         # fewer sheets: a lighter last sheet alone wins no page but costs the finer grid's packing
         # and the drain (~7 s CPU, none won on the bunny's outlines)
-        got = _seeded(grid, orders["area"], areas, boxes, 0, beat=best_key[0])
-        if got is not None and _key(grids, got)[0] < best_key[0]:
-            best, best_key = got, _key(grids, got)
+        for order in SEED_ORDERS:
+            got = _seeded(grid, orders[order], areas, boxes, 0, beat=best_key[0])
+            if got is not None and _key(grids, got)[0] < best_key[0]:
+                best, best_key = got, _key(grids, got)
     k = 0
     while best_key[0] > floor:          # no packing has fewer sheets than the area needs
         if k == len(attempts) - 1 and fine is not grid and _light(_shares(grids, best)):
