@@ -302,3 +302,18 @@ def test_a_28_piece_bunny_net_on_six_pages_by_the_seeded_packing_in_box_order(mo
     monkeypatch.setattr(search, "SEED_ORDERS", ("area",))
     bad, by_sheet = _problems(shapes, pack(shapes, w, h, gap=gap, origin=origin), w, h, gap, origin)
     assert bad == [] and len(by_sheet) == 7
+
+
+def test_a_207_piece_dinosaur_net_is_checked_on_the_true_outlines_and_goes_on_two_pages(monkeypatch):
+    # fab's net at 300 steps (207 pieces, session 11): above the old cap of 200 outlines the
+    # conservative rasters alone gave 3 pages (the third 6 % full)
+    import papertemplates.layout as layout
+
+    shapes, w, h, gap, origin = _load("dino-200mm-steps300.npz")
+    assert len(shapes) == 207 <= layout.EXACT_MAX_SHAPES
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and sorted(by_sheet) == [0, 1]
+    monkeypatch.setattr(layout, "EXACT_MAX_SHAPES", 200)
+    bad, by_sheet = _problems(shapes, pack(shapes, w, h, gap=gap, origin=origin), w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 3

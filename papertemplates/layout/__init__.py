@@ -33,8 +33,9 @@ EXACT_REACH: float | None = 0.1
 #: more shapes than this are packed on the conservative rasters alone: checking the spots of
 #: many small templates on the true outlines costs more than it saves (dino-mc5492 at 150 mm,
 #: strategy 1, 277 templates: packing 1.1 -> 8 s CPU for the same 2 sheets), while the
-#: optimizer's nets of large templates, where the check saves pages, have fewer
-EXACT_MAX_SHAPES = 200
+#: optimizer's nets, where the check saves pages, have fewer (the dinosaur at 200 mm, 300
+#: steps, 207 templates: 3 -> 2 pages for 2.1 -> 3.1 s CPU at a load of 8)
+EXACT_MAX_SHAPES = 250
 
 
 @dataclass(frozen=True)
