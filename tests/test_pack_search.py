@@ -254,7 +254,7 @@ def _cross_or_corner():
     return search.Grid([a, b], 10.0, 10.0, 1.0), [36.0, 25.0], [100.0, 25.0]
 
 
-def test_a_seeded_sheet_opens_with_the_rotation_that_lets_the_next_sprawling_shape_in():
+def test_a_seeded_sheet_opens_with_the_rotation_that_lets_the_next_sprawling_shape_in(monkeypatch):
     grid, areas, boxes = _cross_or_corner()
     # first fit: the cross (the first rotation that fits) in the corner, the square on a sheet of its own
     first_fit = search._attempt(grid, [0, 1], search.TOP_LEFT)
@@ -268,12 +268,16 @@ def test_a_seeded_sheet_opens_with_the_rotation_that_lets_the_next_sprawling_sha
     cover[2:, 0:2] += 1
     cover[dj:dj + 5, di:di + 5] += 1
     assert cover.max() == 1 and cover.sum() == 36 + 25
-    # and the search keeps it: fewer sheets than first fit
-    assert search.nest(grid, grid, areas, boxes).sheets == 1
+    # the search runs it only where one sheet fewer needs a mean fill of at most SEED_FILL: these
+    # two shapes on one sheet fill 61 % of it, more than the 42 % the bunny's wins needed
+    assert search.nest(grid, grid, areas, boxes).sheets == 2
+    monkeypatch.setattr(search, "SEED_FILL", 0.61)
+    assert search.nest(grid, grid, areas, boxes).sheets == 1      # kept: fewer sheets than first fit
 
 
-def test_shapes_that_do_not_sprawl_are_not_seeded():
+def test_shapes_that_do_not_sprawl_are_not_seeded(monkeypatch):
     grid, areas, _ = _cross_or_corner()
+    monkeypatch.setattr(search, "SEED_FILL", 1.0)
     # enclosing rectangles under SEED_SHARE of the sheet: first fit alone, the two sheets it gives
     assert search.nest(grid, grid, areas, [5.0, 5.0]).sheets == 2
 

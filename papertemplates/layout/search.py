@@ -308,6 +308,11 @@ SEED_PARTNERS = 6
 #: (decreasing area, then decreasing enclosing rectangle: 7 -> 6 pages on a 28-piece bunny net
 #: at 200 mm where decreasing area stayed on 7)
 SEED_ORDERS = ("area", "box")
+#: the seeded packings run only when one sheet fewer than first fit's needs a mean fill of at
+#: most this share of a sheet: where they saved a sheet on the bunny at 200 mm that was 0.39
+#: (2.35 sheets of paper on 6); where one fewer needed 0.45-0.58 they saved none and cost 3-9 s
+#: CPU (tests/data/outlines: `-compact`, `-w300-seed2`, `steps2000`, the cutter bunny)
+SEED_FILL = 0.42
 #: shapes whose smallest enclosing rectangle covers this share of the area open sheets by the
 #: search of :func:`_opening` (the share of :data:`papertemplates.layout.LARGE_SHARE`'s 24 rotations)
 SEED_SHARE = 0.08
@@ -405,6 +410,14 @@ def _open_at(grid: Grid, first: int, r: int, mask: np.ndarray, corner: str, part
     return packer, got, joined
 
 
+def _worth_seeding(grid: Grid, areas, boxes, sheets: int) -> bool:
+    """Whether the seeded packings may save a sheet of the `sheets` first fit took: two shapes
+    or more sprawl, and one sheet fewer needs a mean fill of at most :data:`SEED_FILL`."""
+    cells = grid.width * grid.height
+    sprawling = sum(b >= SEED_SHARE * cells for b in boxes)
+    return sprawling >= 2 and sheets > 1 and sum(areas) / ((sheets - 1) * cells) <= SEED_FILL + 1e-9
+
+
 def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attempts=ATTEMPTS) -> Packing:
     """The packing with the fewest sheets this search finds (see the module's docstring).
 
@@ -422,7 +435,7 @@ def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attem
     tries = [(grid, order, score, 0) for order, score in attempts]
     best = _attempt(grid, orders[tries[0][1]], tries[0][2], 0)
     best_key = _key(grids, best)
-    if best_key[0] > floor and sum(b >= SEED_SHARE * grid.width * grid.height for b in boxes) >= 2:
+    if best_key[0] > floor and _worth_seeding(grid, areas, boxes, best_key[0]):
         # sheets opened so that sprawling shapes pair up (see :func:`_seeded`); kept only with
         # fewer sheets: a lighter last sheet alone wins no page but costs the finer grid's packing
         # and the drain (~7 s CPU, none won on the bunny's outlines)
