@@ -6,9 +6,10 @@ depends on the order and on the spot chosen on a sheet, so :func:`nest` runs
 :data:`ATTEMPTS` (by default only the packer of old: decreasing area, top-most then
 left-most spot, so the search is never worse than it) and keeps the fewest sheets.
 
-When two or more shapes sprawl (:data:`SEED_SHARE`), :func:`_seeded` packs sheet by sheet
-too, each sheet opened at the rotation of its largest shape that lets most of the next
-sprawling shapes join it; it is kept when it has fewer sheets or a lighter last one.
+When two or more shapes sprawl (:data:`SEED_SHARE`) and first fit's sheets are thinly
+filled (:data:`SEED_FILL`), :func:`_seeded` packs sheet by sheet too, in the orders of
+:data:`SEED_ORDERS`, each sheet opened at the rotation of its largest shape that lets most of
+the next sprawling shapes join it; such a packing is kept when it has fewer sheets.
 
 A light last sheet (:data:`LIGHT`) may vanish on a grid of half the pixel, whose
 rasters waste less room around each shape (the conservative raster keeps about
@@ -329,8 +330,8 @@ def _seeded(grid: Grid, order: list[int], areas, boxes, index: int = 0, beat: in
 
     boxes : (n,) float64 areas of the shapes' smallest enclosing rectangles (which shapes sprawl:
       :data:`SEED_SHARE`)
-    beat : None when the packing cannot have fewer sheets than this (the sheets so far and the
-      area of the shapes left say so), the search given up there
+    beat : optional sheet count to beat: None is returned once the sheets so far and the area
+      of the shapes left show the packing cannot have fewer
     """
     cells = grid.width * grid.height
     sprawl = [boxes[i] >= SEED_SHARE * cells for i in range(len(grid.shapes))]
