@@ -238,3 +238,86 @@ def test_many_shapes_are_packed_on_the_conservative_rasters_alone(monkeypatch):
     monkeypatch.setattr(layout, "EXACT_MAX_SHAPES", len(shapes))
     monkeypatch.setattr(layout, "EXACT_REACH", None)
     assert pack(shapes, w, h, gap=gap, origin=origin) == capped
+
+
+def _cross_or_corner():
+    """Shape A on a 10 x 10 pixel sheet: at rotation 0 a cross of bars 2 pixels wide through the
+    middle (the four 4 x 4 quarters it leaves hold no 5 x 5 square), at rotation 1 the same 36
+    pixels as bars along the top and left edges (a 8 x 8 corner free)."""
+    cross = np.zeros((10, 10), dtype=bool)
+    cross[4:6, :] = cross[:, 4:6] = True
+    corner = np.zeros((10, 10), dtype=bool)
+    corner[0:2, :] = corner[:, 0:2] = True
+    square = np.ones((5, 5), dtype=bool)
+    a = search.ShapeRasters(lambda r: ((cross, corner)[r], 0.0, 0.0), [(36, 10, 10), (36, 10, 10)])
+    b = search.ShapeRasters(lambda r: (square, 0.0, 0.0), [(25, 5, 5)])
+    return search.Grid([a, b], 10.0, 10.0, 1.0), [36.0, 25.0], [100.0, 25.0]
+
+
+def test_a_seeded_sheet_opens_with_the_rotation_that_lets_the_next_sprawling_shape_in(monkeypatch):
+    grid, areas, boxes = _cross_or_corner()
+    # first fit: the cross (the first rotation that fits) in the corner, the square on a sheet of its own
+    first_fit = search._attempt(grid, [0, 1], search.TOP_LEFT)
+    assert first_fit.sheets == 2 and first_fit.spots[0][:2] == (0, 0)
+    seeded = search._seeded(grid, [0, 1], areas, boxes)
+    assert seeded.sheets == 1
+    assert seeded.spots[0] == (0, 1, 0, 0, 0)           # the corner bars, at the sheet's corner
+    _, r, dj, di, _ = seeded.spots[1]
+    cover = np.zeros((10, 10), dtype=int)
+    cover[0:2, :] += 1
+    cover[2:, 0:2] += 1
+    cover[dj:dj + 5, di:di + 5] += 1
+    assert cover.max() == 1 and cover.sum() == 36 + 25
+    # the search runs it only where one sheet fewer needs a mean fill of at most SEED_FILL: these
+    # two shapes on one sheet fill 61 % of it, more than the 42 % the bunny's wins needed
+    assert search.nest(grid, grid, areas, boxes).sheets == 2
+    monkeypatch.setattr(search, "SEED_FILL", 0.61)
+    assert search.nest(grid, grid, areas, boxes).sheets == 1      # kept: fewer sheets than first fit
+
+
+def test_shapes_that_do_not_sprawl_are_not_seeded(monkeypatch):
+    grid, areas, _ = _cross_or_corner()
+    monkeypatch.setattr(search, "SEED_FILL", 1.0)
+    # enclosing rectangles under SEED_SHARE of the sheet: first fit alone, the two sheets it gives
+    assert search.nest(grid, grid, areas, [5.0, 5.0]).sheets == 2
+
+
+def test_the_default_run_bunny_net_on_six_pages_not_seven(monkeypatch):
+    # fab's default run (30 s optimizer, quiet machine, 37 pieces; session 11): first fit and the
+    # drain gave 7 pages, the seeded packing 6; issue 9 asks 5 (not reached on this net)
+    shapes, w, h, gap, origin = _load("bunny-200mm-default.npz")
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 6 and sum(len(g) for g in by_sheet.values()) == len(shapes) == 37
+    assert pack(shapes, w, h, gap=gap, origin=origin) == placed          # deterministic
+    monkeypatch.setattr(search, "SEED_SHARE", 2.0)                       # no shape sprawls: no seeding
+    unseeded = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, unseeded, w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 7
+
+
+def test_a_28_piece_bunny_net_on_six_pages_by_the_seeded_packing_in_box_order(monkeypatch):
+    # fab's net at 2000 steps, seed 1 (28 pieces, session 11): first fit, the drain and the seeded
+    # packing by decreasing area give 7 pages; by decreasing enclosing rectangle 6
+    shapes, w, h, gap, origin = _load("bunny-200mm-steps2000-seed1.npz")
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and sorted(by_sheet) == [0, 1, 2, 3, 4, 5] and len(shapes) == 28
+    monkeypatch.setattr(search, "SEED_ORDERS", ("area",))
+    bad, by_sheet = _problems(shapes, pack(shapes, w, h, gap=gap, origin=origin), w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 7
+
+
+def test_a_207_piece_dinosaur_net_is_checked_on_the_true_outlines_and_goes_on_two_pages(monkeypatch):
+    # fab's net at 300 steps (207 pieces, session 11): above the old cap of 200 outlines the
+    # conservative rasters alone gave 3 pages (the third 6 % full)
+    import papertemplates.layout as layout
+
+    shapes, w, h, gap, origin = _load("dino-200mm-steps300.npz")
+    assert len(shapes) == 207 <= layout.EXACT_MAX_SHAPES
+    placed = pack(shapes, w, h, gap=gap, origin=origin)
+    bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
+    assert bad == [] and sorted(by_sheet) == [0, 1]
+    monkeypatch.setattr(layout, "EXACT_MAX_SHAPES", 200)
+    bad, by_sheet = _problems(shapes, pack(shapes, w, h, gap=gap, origin=origin), w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 3

@@ -6,6 +6,11 @@ depends on the order and on the spot chosen on a sheet, so :func:`nest` runs
 :data:`ATTEMPTS` (by default only the packer of old: decreasing area, top-most then
 left-most spot, so the search is never worse than it) and keeps the fewest sheets.
 
+When two or more shapes sprawl (:data:`SEED_SHARE`) and first fit's sheets are thinly
+filled (:data:`SEED_FILL`), :func:`_seeded` packs sheet by sheet too, in the orders of
+:data:`SEED_ORDERS`, each sheet opened at the rotation of its largest shape that lets most of
+the next sprawling shapes join it; such a packing is kept when it has fewer sheets.
+
 A light last sheet (:data:`LIGHT`) may vanish on a grid of half the pixel, whose
 rasters waste less room around each shape (the conservative raster keeps about
 ``gap + 1.9 pixel`` between shapes): the shapes are packed once more on it. Then
@@ -292,6 +297,128 @@ def _fits_last(money: _Budget, out: list[int], rest: list[int]):
     return None
 
 
+#: a sheet opened by a sprawling shape tries it at each rotation in these corners of the empty
+#: sheet ("top-left", "top-right"; with every rotation turned half a turn too the other two are
+#: the same packings turned over): the top-right corner too cost twice the time and won no page
+#: on the bunny's outlines (tests/data/outlines)
+SEED_CORNERS = ("top-left",)
+#: the sprawling shapes still to place that an opening is judged by (the largest first): 3 left the
+#: default-run bunny at 200 mm on 7 pages, 6 and 10 gave 6
+SEED_PARTNERS = 6
+#: orders of the seeded packings, each kept when it has fewer sheets than the best before it
+#: (decreasing area, then decreasing enclosing rectangle: 7 -> 6 pages on a 28-piece bunny net
+#: at 200 mm where decreasing area stayed on 7)
+SEED_ORDERS = ("area", "box")
+#: the seeded packings run only when one sheet fewer than first fit's needs a mean fill of at
+#: most this share of a sheet: where they saved a sheet on the bunny at 200 mm that was 0.39
+#: (2.35 sheets of paper on 6); where one fewer needed 0.45-0.58 they saved none and cost 3-9 s
+#: CPU (tests/data/outlines: `-compact`, `-w300-seed2`, `steps2000`, the cutter bunny)
+SEED_FILL = 0.42
+#: shapes whose smallest enclosing rectangle covers this share of the area open sheets by the
+#: search of :func:`_opening` (the share of :data:`papertemplates.layout.LARGE_SHARE`'s 24 rotations)
+SEED_SHARE = 0.08
+
+
+def _seeded(grid: Grid, order: list[int], areas, boxes, index: int = 0, beat: int | None = None) -> Packing | None:
+    """Sheet by sheet: each sheet opens with the largest shape left, at the rotation and corner
+    (:func:`_opening`) that lets the most area of the next sprawling shapes join it, and then takes
+    every shape left that fits, in `order` (first fit on this one sheet).
+
+    First fit opens a sheet with its shape at the first rotation that fits, in the corner; two
+    sprawling trees share a sheet only at a few rotations of both (the bunny at 200 mm), which
+    the opening search tries.
+
+    boxes : (n,) float64 areas of the shapes' smallest enclosing rectangles (which shapes sprawl:
+      :data:`SEED_SHARE`)
+    beat : optional sheet count to beat: None is returned once the sheets so far and the area
+      of the shapes left show the packing cannot have fewer
+    """
+    cells = grid.width * grid.height
+    sprawl = [boxes[i] >= SEED_SHARE * cells for i in range(len(grid.shapes))]
+    spots: list = [None] * len(grid.shapes)
+    left = list(order)
+    sheet = 0
+    while left:
+        if beat is not None and sheet + math.ceil(sum(areas[i] for i in left) / cells - 1e-9) >= beat:
+            return None
+        packer, got = _opening(grid, left, areas, sprawl)
+        if packer is None:
+            left = left[1:]              # the largest shape left fits no empty sheet: it goes alone
+            continue
+        for i in left:
+            if i not in got:
+                sh = grid.shapes[i]
+                spot = packer.place(sh.makers, new_sheet_ok=False, bounds=sh.bounds,
+                                    score=TOP_LEFT, cache=sh.cache, exact=grid.exact(i))
+                if spot is not None:
+                    got[i] = spot[1:]
+        for i, (r, dj, di) in got.items():
+            spots[i] = (sheet, r, dj, di, index)
+        left = [i for i in left if i not in got]
+        sheet += 1
+    return Packing(tuple(spots), sheet)
+
+
+def _opening(grid: Grid, left: list[int], areas, sprawl: list[bool]):
+    """A one-sheet packer holding ``left[0]`` and the sprawling shapes of `left` it lets in, and
+    what they got (shape -> (rotation, dj, di)); (None, {}) when ``left[0]`` fits no empty sheet.
+
+    A sprawling ``left[0]`` tries each rotation in each of :data:`SEED_CORNERS`, judged by the area
+    of the next :data:`SEED_PARTNERS` sprawling shapes that then fit (first fit, top-left spots, in
+    `left`'s order); the first best wins. Another takes its first rotation that fits, top-left.
+    """
+    first = left[0]
+    sh = grid.shapes[first]
+    partners = [i for i in left[1:] if sprawl[i]][:SEED_PARTNERS] if sprawl[first] else []
+    total = sum(areas[i] for i in partners)
+    best: tuple[RasterPacker | None, dict[int, tuple[int, int, int]], float] = (None, {}, -1.0)
+    for r in range(len(sh.bounds)):
+        mask, _, _ = sh.raster(r)
+        for corner in SEED_CORNERS if partners else SEED_CORNERS[:1]:
+            got = _open_at(grid, first, r, mask, corner, partners, areas, total, best[2])
+            if got is not None and got[2] > best[2] + 1e-9:
+                best = got
+        if best[0] is not None and (not partners or best[2] >= total - 1e-9):
+            break                        # nothing to judge by, or every partner joined: none does better
+    return best[0], best[1]
+
+
+def _open_at(grid: Grid, first: int, r: int, mask: np.ndarray, corner: str, partners: list[int], areas,
+             total: float, beat: float):
+    """(packer, shape -> (rotation, dj, di), area joined) of shape `first` at rotation r in
+    `corner` of an empty sheet with `partners` placed after it, or None when it does not fit
+    the sheet or the partners cannot join more than `beat` (they are tried no further)."""
+    packer = grid.packer()
+    if mask.shape[0] > packer.nh or mask.shape[1] > packer.nw:
+        return None
+    packer.add_sheet()
+    di = 0 if corner == "top-left" else packer.nw - mask.shape[1]
+    exact = grid.exact(first)
+    packer.put(0, mask, 0, di, None if exact is None else exact(r, 0, di))
+    got = {first: (r, 0, di)}
+    joined, missed = 0.0, 0.0
+    for i in partners:
+        if total - missed <= beat + 1e-9:
+            return None                  # what is left to join cannot beat the best opening
+        p = grid.shapes[i]
+        spot = packer.place(p.makers, new_sheet_ok=False, bounds=p.bounds, score=TOP_LEFT,
+                            cache=p.cache, exact=grid.exact(i))
+        if spot is None:
+            missed += areas[i]
+        else:
+            got[i] = spot[1:]
+            joined += areas[i]
+    return packer, got, joined
+
+
+def _worth_seeding(grid: Grid, areas, boxes, sheets: int) -> bool:
+    """Whether the seeded packings may save a sheet of the `sheets` first fit took: two shapes
+    or more sprawl, and one sheet fewer needs a mean fill of at most :data:`SEED_FILL`."""
+    cells = grid.width * grid.height
+    sprawling = sum(b >= SEED_SHARE * cells for b in boxes)
+    return sprawling >= 2 and sheets > 1 and sum(areas) / ((sheets - 1) * cells) <= SEED_FILL + 1e-9
+
+
 def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attempts=ATTEMPTS) -> Packing:
     """The packing with the fewest sheets this search finds (see the module's docstring).
 
@@ -309,6 +436,14 @@ def nest(grid: Grid, fine: Grid, areas, boxes, budget: int = DRAIN_BUDGET, attem
     tries = [(grid, order, score, 0) for order, score in attempts]
     best = _attempt(grid, orders[tries[0][1]], tries[0][2], 0)
     best_key = _key(grids, best)
+    if best_key[0] > floor and _worth_seeding(grid, areas, boxes, best_key[0]):
+        # sheets opened so that sprawling shapes pair up (see :func:`_seeded`); kept only with
+        # fewer sheets: a lighter last sheet alone wins no page but costs the finer grid's packing
+        # and the drain (~7 s CPU, none won on the bunny's outlines)
+        for order in SEED_ORDERS:
+            got = _seeded(grid, orders[order], areas, boxes, 0, beat=best_key[0])
+            if got is not None and _key(grids, got)[0] < best_key[0]:
+                best, best_key = got, _key(grids, got)
     k = 0
     while best_key[0] > floor:          # no packing has fewer sheets than the area needs
         if k == len(attempts) - 1 and fine is not grid and _light(_shares(grids, best)):
