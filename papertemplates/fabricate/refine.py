@@ -621,7 +621,8 @@ def slit_moves(mesh, templates: list[Template], slits: list[tuple[int, int]], sh
 def _hang_sides(mesh, owner: np.ndarray, face: int, src: int, hangs_from: int) -> list[int]:
     """The sides of `face` (in template `src`, hanging from face `hangs_from`) it can be hung from
     anew: across to another template first, then to another face of its own template."""
-    other, same = [], []
+    other: list[int] = []
+    same: list[int] = []
     for side in range(3):
         onto = int(mesh.neighbor[face, side])
         if onto < 0 or onto == hangs_from or owner[onto] < 0:

@@ -347,10 +347,10 @@ def _place(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points:
             # no shape of the list fits: the biggest tab in a gap between the obstacles, if any
             for q in sides:
                 t = side_t[q]
-                cand = _gap_fit(q, len_l[q], a_l[q], b_l[q], d_l[q], n_l[q], t, sf_l[q], obstacles, tabs, eps)
-                if cand is not None:
-                    tab = LocalTab(seam, edge_l[s_idx], sf_l[q], sk_l[q], t, np.array(cand))
-                    obstacles.add_tab(tab, cand, _box(cand))
+                gap = _gap_fit(q, len_l[q], a_l[q], b_l[q], d_l[q], n_l[q], t, sf_l[q], obstacles, tabs, eps)
+                if gap is not None:
+                    tab = LocalTab(seam, edge_l[s_idx], sf_l[q], sk_l[q], t, np.array(gap))
+                    obstacles.add_tab(tab, gap, _box(gap))
                     out.append(tab)
                     done = True
                     break
