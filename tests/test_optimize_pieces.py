@@ -111,7 +111,7 @@ def test_fab_keeps_the_cheapest_judged_candidate_and_skips_only_hopeless_ones():
         if cost is None:
             assert net.settings["cost"] >= lowest
         else:
-            assert cost >= net.settings["cost"] - 1e-6
+            assert cost >= net.settings["cost"] - 5e-4      # candidate_costs are rounded to 3 decimals
     # the winner's tabs come along, so fab does not place them again
     assert [t.faces.tolist() for t in tabbed.templates] == _faces(chosen)
 

@@ -10,8 +10,9 @@
    keep the change when the objective does not get worse (simulated-annealing
    style acceptance of slightly longer boundaries at equal template count), and
    try to absorb the new small templates. With tabs a third move regrows the two
-   templates on a seam too short for a tab from that seam (:data:`SHORT_TRIES`), and
-   no move is kept that adds short seams without saving a template (:data:`SHORT_GUARD`).
+   templates on a seam too short for a tab from that seam (:data:`SHORT_TRIES`); with
+   :data:`SHORT_GUARD` (off by default) no move is kept that adds short seams without
+   saving a template.
 
 Deterministic for a given seed and number of iterations: the time budget only
 decides how many iterations run (recorded in the result), so ``iterations=N``
@@ -95,8 +96,10 @@ SHORT_WEIGHT = 1.0
 #: short-seam move, at 1500 fixed steps (fab's set-up at 200 mm, benchmarks/RESULTS.md session 11):
 #: bunny-mc1908 seeds 1-4 25/26/29/31 templates and 15/9/17/11 short seams, against 26/23/34/36
 #: and 27/18/18/16 for the session-10 search; dino-mc5492 seeds 1-2 136/134 and 188/203 against
-#: 136/136 and 228/212
-SHORT_GUARD = True
+#: 136/136 and 228/212. Off by default: in fab's default run (30 s, two workers, quiet machine)
+#: it changed nothing at 200 mm (bunny 31 / 31 pieces either way, dinosaur 121-122 on, 119 off)
+#: but cost the bunny at 150 mm 1-3 pieces (37 and 39 on, 36 and 36 off; EPM makes 35-36)
+SHORT_GUARD = False
 
 #: what a seam left without a tab (short or not) costs in :func:`tabbed_cost`, the judge of the
 #: finished candidates: as a short seam costs in the search (at least SHORT_WEIGHT, so a net's
