@@ -308,16 +308,16 @@ def test_a_28_piece_bunny_net_on_six_pages_by_the_seeded_packing_in_box_order(mo
     assert bad == [] and len(by_sheet) == 7
 
 
-def test_a_207_piece_dinosaur_net_is_checked_on_the_true_outlines_and_goes_on_two_pages(monkeypatch):
-    # fab's net at 300 steps (207 pieces, session 11): above the old cap of 200 outlines the
-    # conservative rasters alone gave 3 pages (the third 6 % full)
+def test_a_207_piece_dinosaur_net_goes_on_two_pages_when_checked_on_the_true_outlines(monkeypatch):
+    # fab's net at 300 steps (207 pieces, session 11): above the cap of 200 outlines the
+    # conservative rasters alone give 3 pages (the third 6 % full); checked on the true outlines, 2
     import papertemplates.layout as layout
 
     shapes, w, h, gap, origin = _load("dino-200mm-steps300.npz")
-    assert len(shapes) == 207 <= layout.EXACT_MAX_SHAPES
+    assert len(shapes) == 207 > layout.EXACT_MAX_SHAPES
+    bad, by_sheet = _problems(shapes, pack(shapes, w, h, gap=gap, origin=origin), w, h, gap, origin)
+    assert bad == [] and len(by_sheet) == 3
+    monkeypatch.setattr(layout, "EXACT_MAX_SHAPES", 250)
     placed = pack(shapes, w, h, gap=gap, origin=origin)
     bad, by_sheet = _problems(shapes, placed, w, h, gap, origin)
     assert bad == [] and sorted(by_sheet) == [0, 1]
-    monkeypatch.setattr(layout, "EXACT_MAX_SHAPES", 200)
-    bad, by_sheet = _problems(shapes, pack(shapes, w, h, gap=gap, origin=origin), w, h, gap, origin)
-    assert bad == [] and len(by_sheet) == 3

@@ -33,9 +33,11 @@ EXACT_REACH: float | None = 0.1
 #: more shapes than this are packed on the conservative rasters alone: checking the spots of
 #: many small templates on the true outlines costs more than it saves (dino-mc5492 at 150 mm,
 #: strategy 1, 277 templates: packing 1.1 -> 8 s CPU for the same 2 sheets), while the
-#: optimizer's nets, where the check saves pages, have fewer (the dinosaur at 200 mm, 300
-#: steps, 207 templates: 3 -> 2 pages for 2.1 -> 3.1 s CPU at a load of 8)
-EXACT_MAX_SHAPES = 250
+#: optimizer's nets, where the check saves pages, have fewer. At 250 a 207-template dinosaur
+#: net (200 mm, 300 steps) went on 2 pages instead of 3, but the strategy-1 dinosaur at 150 mm
+#: (225 templates since the session-11 tab repairs) took fab from 5.0 to 10.5 s wall for the
+#: same 2 sheets, against issue 9's 5 s
+EXACT_MAX_SHAPES = 200
 
 
 @dataclass(frozen=True)
