@@ -123,6 +123,14 @@ def test_the_optimizer_never_cuts_fewer_short_edges_than_its_floor():
 
 # --- the short-seam move (search.SHORT_TRIES, Search._short_seam) ----------------------------------
 
+
+@pytest.fixture(autouse=True)
+def _short_seam_move_on(monkeypatch):
+    """The move is off by default (search.SHORT_TRIES 0: it cost pieces in fab's default run);
+    these tests are about what it does when it is on."""
+    monkeypatch.setattr(search_mod, "SHORT_TRIES", 20)
+
+
 def _strip():
     """Two unit squares side by side (four triangles), flat: the unit sides are shorter than a
     1.2-long tab, the diagonals are not."""

@@ -10,7 +10,8 @@
    keep the change when the objective does not get worse (simulated-annealing
    style acceptance of slightly longer boundaries at equal template count), and
    try to absorb the new small templates. With tabs a third move regrows the two
-   templates on a seam too short for a tab from that seam (:data:`SHORT_TRIES`); with
+   templates on a seam too short for a tab from that seam (:data:`SHORT_TRIES`, off by
+   default); with
    :data:`SHORT_GUARD` (off by default) no move is kept that adds short seams without
    saving a template.
 
@@ -56,8 +57,11 @@ MOVE_COST = {"merge": 3.0, "grow": 1.0, "short": 1.0}
 #: the short-seam move (with tabs) looks at up to this many random short edges for one that is
 #: a seam between two templates: it dissolves those two and regrows them from a face of that
 #: seam, so the short edge is the first the growth folds (:data:`~.pieces.SHORT_BONUS`); 0: no
-#: such move
-SHORT_TRIES = 20
+#: such move. Off by default: it holds short seams down at fixed steps, but in fab's default run
+#: (30 s, two workers, quiet machine, session 11) it cost pieces: dino-mc5492 at 150 mm 124 / 124
+#: with it (20) against 110 without, bunny-mc1908 at 200 mm 31 against 28, at 150 mm 36 against 34;
+#: only the dinosaur at 200 mm did better with it (119-122 against 124; tab-less 8.5 % against 9 %)
+SHORT_TRIES = 0
 
 #: whole-net constructions (random merge weights) of a worker other than worker 0: of six, the
 #: fourth to sixth lowered that worker's best in 1 of 6 runs (fab's set-up at 200 mm, bunny-mc1908
