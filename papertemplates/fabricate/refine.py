@@ -492,11 +492,7 @@ def leaf_moves(mesh, templates: list[Template], seams: list[tuple[int, int, int,
             if got is None:
                 continue
             rest, grown = got
-            pieces[dst] = grown
-            if src != dst:
-                pieces[src] = rest
-                owner[rest.faces], pos[rest.faces] = src, np.arange(len(rest.faces))
-            owner[grown.faces], pos[grown.faces] = dst, np.arange(len(grown.faces))
+            _apply_hang(pieces, owner, src, dst, rest, grown, pos)
             busy |= {src, dst}
             moves.append(Move(face, side, onto, int(rest.faces[0])))
             break
@@ -606,16 +602,28 @@ def slit_moves(mesh, templates: list[Template], slits: list[tuple[int, int]], sh
                 if got is None:
                     continue
                 rest, grown = got
-                pieces[dst] = grown
-                if dst != src:
-                    pieces[src] = rest
-                    owner[rest.faces] = src
-                owner[grown.faces] = dst
+                _apply_hang(pieces, owner, src, dst, rest, grown)
                 busy |= {src, dst}
                 moves.append(Move(face, side, onto, int(rest.faces[0])))
                 done = True
                 break
     return [Template(t.faces, t.points, t.parent, k, t.rotation) for k, t in enumerate(pieces)], moves
+
+
+def _apply_hang(pieces: list, owner: np.ndarray, src: int, dst: int, rest: Template, grown: Template,
+                pos: np.ndarray | None = None) -> None:
+    """Put a hang's result (:func:`_hang`) in place: template `dst` becomes `grown`, `src` (when
+    another template) what is left of it, `owner` (and `pos`, each face's index in its template)
+    follow."""
+    pieces[dst] = grown
+    if src != dst:
+        pieces[src] = rest
+        owner[rest.faces] = src
+        if pos is not None:
+            pos[rest.faces] = np.arange(len(rest.faces))
+    owner[grown.faces] = dst
+    if pos is not None:
+        pos[grown.faces] = np.arange(len(grown.faces))
 
 
 def _hang_sides(mesh, owner: np.ndarray, face: int, src: int, hangs_from: int) -> list[int]:
