@@ -205,7 +205,7 @@ class Piece:
             p.tracker.add(coords[2 * i], coords[2 * i + 1])
         if not p.tracker.feasible:
             theta = find_fit_angle(np.array(coords).reshape(3, 2), ctx.w, ctx.h)
-            p.tracker._add_orientation(theta if theta is not None else 0.0)
+            p.tracker.add_orientation(theta if theta is not None else 0.0)
         p._insert(face, coords, -1)
         p.sx = sum(coords[0::2])
         p.sy = sum(coords[1::2])
@@ -222,7 +222,7 @@ class Piece:
             p.tracker.add(x, y)
         if not p.tracker.feasible:
             theta = find_fit_angle(flat, ctx.w + ctx.slack, ctx.h + ctx.slack)
-            p.tracker._add_orientation(theta if theta is not None else 0.0)
+            p.tracker.add_orientation(theta if theta is not None else 0.0)
         for f, c, par in zip(np.asarray(faces).tolist(), pts.reshape(-1, 6).tolist(), np.asarray(parent).tolist()):
             p._insert(int(f), tuple(c), int(par))
         p.sx = float(flat[:, 0].sum())

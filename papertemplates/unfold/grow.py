@@ -129,136 +129,157 @@ def grow_templates(mesh: Mesh, sheet: Sheet, options: UnfoldOptions = UnfoldOpti
     recovered : number of templates seeded by the gap-1 fix
     lost : faces never printed (empty unless ``options.recover`` is False)
     """
+    _check_options(mesh, options)
+    check_faces_fit(mesh, sheet)
+    run = _Run(mesh, sheet, options, tol)
+    out: list[LocalTemplate] = []
+    while (seed := run.next_seed()) >= 0:
+        out.append(_Growing(run, seed).grow())
+    lost = [f for f in range(mesh.n_faces) if not run.printed[f]]
+    return out, run.recovered, lost
+
+
+def _check_options(mesh: Mesh, options: UnfoldOptions) -> None:
     if options.strategy not in STRATEGIES:
         raise UnfoldError(f"unknown strategy {options.strategy!r}; use 1 (longest edge) or 2 (largest area)")
-    n = mesh.n_faces
-    if not (0 <= options.start < n):
-        raise UnfoldError(f"start triangle {options.start} does not exist: the mesh has faces 0..{n - 1}")
-    check_faces_fit(mesh, sheet)
+    if not (0 <= options.start < mesh.n_faces):
+        raise UnfoldError(f"start triangle {options.start} does not exist: the mesh has faces "
+                          f"0..{mesh.n_faces - 1}")
 
-    w, h = sheet.width, sheet.height
-    scale = max(w, h)
-    eps = tol.length("overlap", scale)
-    slack = tol.length("inside", scale)
-    thetas = sample_orientations(options.angles, options.n_angles)
-    exact = options.angles == "exact"
 
-    nb = mesh.neighbor.tolist()
-    nbs = mesh.neighbor_side.tolist()
-    sl = mesh.side_length.tolist()
-    area = mesh.area.tolist()
-    by_area = options.strategy == 2
+class _Run:
+    """What every template of one unfolding shares: the mesh as plain lists, the tolerances, the
+    faces printed so far and the queues that seed the next template (``L_todo``, then gap 1's)."""
 
-    med = float(np.median(mesh.side_length)) if n else 1.0
-    cell = max(2.0 * med, scale / 256.0)
-    inv = 1.0 / cell
+    def __init__(self, mesh: Mesh, sheet: Sheet, options: UnfoldOptions, tol: Tolerance):
+        n = mesh.n_faces
+        self.w, self.h = sheet.width, sheet.height
+        scale = max(self.w, self.h)
+        self.eps = tol.length("overlap", scale)
+        self.slack = tol.length("inside", scale)
+        self.thetas = sample_orientations(options.angles, options.n_angles)
+        self.exact = options.angles == "exact"
+        self.recover = options.recover
+        # plain lists: the growth loop reads single values, where numpy's per-call cost dominates
+        self.nb = mesh.neighbor.tolist()
+        self.nbs = mesh.neighbor_side.tolist()
+        self.sl = mesh.side_length.tolist()
+        self.area = mesh.area.tolist()
+        self.by_area = options.strategy == 2
+        med = float(np.median(mesh.side_length)) if n else 1.0
+        self.inv = 1.0 / max(2.0 * med, scale / 256.0)       # spatial hash cells per unit
+        self.printed = bytearray(n)
+        self.todo: deque[int] = deque([options.start])
+        self.failed: deque[int] = deque()                     # neighbours that failed a test, in order
+        self.scan = 0                                         # faces below are printed
+        self.recovered = 0
+        self.counter = 0                                      # heap tie-break: the neighbour found first
 
-    printed = bytearray(n)
-    todo: deque[int] = deque([options.start])
-    failed: deque[int] = deque()
-    scan = 0
-    recovered = 0
-    out: list[LocalTemplate] = []
-    counter = 0
-
-    while True:
-        seed = -1
-        while todo:
-            f = todo.popleft()
-            if not printed[f]:
-                seed = f
-                break
-        if seed < 0 and options.recover:
-            while failed:
-                f = failed.popleft()
-                if not printed[f]:
-                    seed = f
-                    break
-            if seed < 0:
-                while scan < n and printed[scan]:
-                    scan += 1
-                if scan < n:
-                    seed = scan
-            if seed >= 0:
-                recovered += 1
+    def next_seed(self) -> int:
+        """The face that starts the next template, or -1 when every face is printed (or, without
+        recovery, when ``L_todo`` is empty)."""
+        seed = _first_unprinted(self.todo, self.printed)
+        if seed >= 0 or not self.recover:
+            return seed
+        seed = _first_unprinted(self.failed, self.printed)
         if seed < 0:
-            break
+            n = len(self.printed)
+            while self.scan < n and self.printed[self.scan]:
+                self.scan += 1
+            seed = self.scan if self.scan < n else -1
+        if seed >= 0:
+            self.recovered += 1
+        return seed
 
-        # --- a new template S = {seed} ---------------------------------------
-        tri: list[tuple] = []          # slot -> (x0, y0, x1, y1, x2, y2), mesh vertex order
-        bbox: list[tuple] = []
-        order: list[int] = []
-        parent: list[int] = []
-        slot_of: dict[int, int] = {}
-        grid: dict[tuple[int, int], list[int]] = {}
-        tracker = OrientationTracker(thetas, w, h, exact, slack)
-        heap: list = []
 
-        def insert(face, coords, par):
-            slot = len(tri)
-            tri.append(coords)
-            box = bbox_of(coords)
-            bbox.append(box)
-            grid_insert(grid, slot, box, inv)
-            order.append(face)
-            parent.append(par)
-            slot_of[face] = slot
-            printed[face] = 1
-            return slot
+def _first_unprinted(queue: deque[int], printed: bytearray) -> int:
+    while queue:
+        f = queue.popleft()
+        if not printed[f]:
+            return f
+    return -1
 
-        def overlaps(coords, skip, since):
-            return grid_overlaps(coords, grid, bbox, tri, inv, eps, skip, since)
 
-        def discover(f):
-            """Test the new neighbours of face f; queue those that pass (L_todo)."""
-            nonlocal counter
-            f_slot = slot_of[f]
-            row, rows = nb[f], nbs[f]
-            for k in range(3):
-                g = row[k]
-                if g < 0 or printed[g]:
-                    continue
-                j = rows[k]
-                coords, px, py = embed(tri[f_slot], k, g, j, sl)
-                if tracker.accepts(px, py) and not overlaps(coords, f_slot, 0):
-                    todo.append(g)
-                    key = -area[g] if by_area else -sl[g][j]
-                    heapq.heappush(heap, (key, counter, g, f_slot, coords, px, py, len(tri)))
-                    counter += 1
-                else:
-                    failed.append(g)
+class _Growing:
+    """One template while it grows from its seed: its triangles on a spatial hash, the orientations
+    at which it still fits the sheet, and the heap of tested neighbours ordered by the strategy."""
 
-        coords = seed_coords(sl[seed])      # longest side on the x axis, apex to the left
+    def __init__(self, run: _Run, seed: int):
+        self.run = run
+        self.tri: list[tuple] = []          # slot -> (x0, y0, x1, y1, x2, y2), mesh vertex order
+        self.bbox: list[tuple] = []
+        self.order: list[int] = []
+        self.parent: list[int] = []
+        self.slot_of: dict[int, int] = {}
+        self.grid: dict[tuple[int, int], list[int]] = {}
+        self.tracker = OrientationTracker(run.thetas, run.w, run.h, run.exact, run.slack)
+        self.heap: list = []
+        coords = seed_coords(run.sl[seed])      # longest side on the x axis, apex to the left
         for i in range(3):
-            tracker.add(coords[2 * i], coords[2 * i + 1])
-        if not tracker.feasible:
-            theta = find_fit_angle(np.array(coords).reshape(3, 2), w, h)
+            self.tracker.add(coords[2 * i], coords[2 * i + 1])
+        if not self.tracker.feasible:
+            theta = find_fit_angle(np.array(coords).reshape(3, 2), run.w, run.h)
             if theta is None:  # check_faces_fit guarantees this cannot happen
                 raise UnfoldError(f"face {seed} does not fit the sheet")
-            tracker._add_orientation(theta)
-        insert(seed, coords, -1)
-        discover(seed)
+            self.tracker.add_orientation(theta)
+        self._insert(seed, coords, -1)
+        self._discover(seed)
 
+    def grow(self) -> LocalTemplate:
+        """Add the best tested neighbour while one still passes both tests (2.1, 2.3)."""
+        heap, tracker, tri = self.heap, self.tracker, self.tri
+        printed = self.run.printed
         while heap:
-            key, _, g, f_slot, coords, px, py, since = heapq.heappop(heap)
+            _, _, g, f_slot, coords, px, py, since = heapq.heappop(heap)
             if printed[g]:
                 continue
+            # tested when found: test again only against what was added since
             if since != len(tri):
-                if not tracker.accepts(px, py) or overlaps(coords, f_slot, since):
+                if not tracker.accepts(px, py) or self._overlaps(coords, f_slot, since):
                     continue
             tracker.add(px, py)
-            insert(g, coords, f_slot)
-            discover(g)
-
-        out.append(LocalTemplate(
-            faces=np.array(order, dtype=np.int64),
+            self._insert(g, coords, f_slot)
+            self._discover(g)
+        return LocalTemplate(
+            faces=np.array(self.order, dtype=np.int64),
             points=np.array(tri, dtype=np.float64).reshape(-1, 3, 2),
-            parent=np.array(parent, dtype=np.int64),
+            parent=np.array(self.parent, dtype=np.int64),
             rotation=tracker.best_orientation(),
-        ))
+        )
 
-    lost = [f for f in range(n) if not printed[f]]
-    return out, recovered, lost
+    def _insert(self, face: int, coords: tuple, par: int) -> None:
+        slot = len(self.tri)
+        self.tri.append(coords)
+        box = bbox_of(coords)
+        self.bbox.append(box)
+        grid_insert(self.grid, slot, box, self.run.inv)
+        self.order.append(face)
+        self.parent.append(par)
+        self.slot_of[face] = slot
+        self.run.printed[face] = 1
+
+    def _overlaps(self, coords: tuple, skip: int, since: int) -> bool:
+        return grid_overlaps(coords, self.grid, self.bbox, self.tri, self.run.inv, self.run.eps, skip, since)
+
+    def _discover(self, f: int) -> None:
+        """Test the new neighbours of face f; queue those that pass (``L_todo``), keep the others
+        in the failed queue (gap 1)."""
+        run = self.run
+        f_slot = self.slot_of[f]
+        row, rows = run.nb[f], run.nbs[f]
+        for k in range(3):
+            g = row[k]
+            if g < 0 or run.printed[g]:
+                continue
+            j = rows[k]
+            coords, px, py = embed(self.tri[f_slot], k, g, j, run.sl)
+            if self.tracker.accepts(px, py) and not self._overlaps(coords, f_slot, 0):
+                run.todo.append(g)
+                key = -run.area[g] if run.by_area else -run.sl[g][j]
+                heapq.heappush(self.heap, (key, run.counter, g, f_slot, coords, px, py, len(self.tri)))
+                run.counter += 1
+            else:
+                run.failed.append(g)
 
 
 def place_on_sheet(local: LocalTemplate, sheet: Sheet, index: int) -> Template:

@@ -91,7 +91,7 @@ class OrientationTracker:
         theta = find_fit_angle(pts, self.w, self.h)
         if theta is None:
             return False
-        self._add_orientation(theta)
+        self.add_orientation(theta)
         return True
 
     def _hull_points(self) -> np.ndarray:
@@ -102,7 +102,8 @@ class OrientationTracker:
             self._hull_n = len(self.points)
         return self._hull
 
-    def _add_orientation(self, theta: float) -> None:
+    def add_orientation(self, theta: float) -> None:
+        """Make `theta` (radians) one of the orientations tried first (one found by the exact search)."""
         c, s = math.cos(theta), math.sin(theta)
         self.cos.append(c)
         self.sin.append(s)
