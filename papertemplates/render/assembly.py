@@ -238,112 +238,159 @@ def draw_views(backend: Backend, style: RenderStyle, mesh: Mesh, ftemp: np.ndarr
     F = np.asarray(mesh.faces, dtype=np.int64)
     n_t = int(ftemp.max()) + 1 if len(ftemp) and ftemp.max() >= 0 else 0
     tint = np.vstack([palette(n_t), [[0.8, 0.8, 0.8]]])          # last row: faces of no template
-    ti = np.where(ftemp >= 0, ftemp, n_t)
+    base = tint[np.where(ftemp >= 0, ftemp, n_t)] if face_rgb is None else face_rgb
     seam = _seam_sides(mesh, ftemp, folds)
     centre = 0.5 * (V.min(0) + V.max(0))
     rots = {name: np.array(VIEWS[name], dtype=np.float64) for name, *_ in boxes}
-    # one scale for every view, so the views compare
-    s = math.inf
-    for name, _, _, bw, bh in boxes:
-        p = (V - centre) @ rots[name].T
-        ext = np.ptp(p[:, :2], axis=0)
-        s = min(s, bw / max(ext[0], 1e-12), (bh - TEXT_CAP * 2.5) / max(ext[1], 1e-12))
-    seam_style = LineStyle(width=0.2, rgb=(0.15, 0.15, 0.15))
-    labels_done = np.zeros(n_t, dtype=bool)
-    fallback: dict[int, tuple[float, float, float, float, str]] = {}
-    discs: list[tuple[float, float, float]] = []          # numbers placed so far: x, y, radius
-
-    def free(x, y, r):
-        if not discs:
-            return True
-        d = np.asarray(discs)
-        return bool((np.hypot(d[:, 0] - x, d[:, 1] - y) >= d[:, 2] + r + 0.3).all())
-
+    s = _views_scale(V - centre, rots, boxes)
+    numbers = _Numbers(backend, style, n_t)
     for name, bx, by, bw, bh in boxes:
         backend.text(name, bx + bw / 2, by + TEXT_CAP, TEXT_CAP, 0.0, "note")
-        top = by + TEXT_CAP * 2.5
-        vh = bh - TEXT_CAP * 2.5
-        p = (V - centre) @ rots[name].T                                  # (v, 3) view coords
-        page = np.stack([bx + bw / 2 + p[:, 0] * s, top + vh / 2 - p[:, 1] * s], axis=1)
-        tri = page[F]                                                    # (f, 3, 2)
-        depth = p[F, 2]                                                  # (f, 3)
-        # y-down page: a face seen from its outside (ccw in y-up) has negative shoelace area
-        e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-        front = (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]) < 0
-        n3 = np.cross(p[F[:, 1]] - p[F[:, 0]], p[F[:, 2]] - p[F[:, 0]])
-        n3 /= np.maximum(np.linalg.norm(n3, axis=1), 1e-300)[:, None]
-        shade = 0.62 + 0.38 * np.abs(n3 @ LIGHT)
-        base = tint[ti] if face_rgb is None else face_rgb
-        rgb = base * shade[:, None]
-        rgb[~front] *= 0.6                                              # inside seen through a hole
+        view = _project(V - centre, F, rots[name], s, (bx, by + TEXT_CAP * 2.5, bw, bh - TEXT_CAP * 2.5), base)
+        _fill_faces(backend, view.tri[view.drawn], view.rgb[view.drawn])
+        _draw_borders(backend, view, seam, ftemp)
+        numbers.place_in(view, ftemp)
+    numbers.place_fallbacks()
 
-        # z-buffer: which face each cell shows
-        nx, ny = int(math.ceil(bw / VIEW_CELL)), int(math.ceil(vh / VIEW_CELL))
-        cells_tri = (tri - [bx, top]) / VIEW_CELL
-        t_idx, iy, ix, w0, w1, w2 = triangle_cells(cells_tri, (ny, nx), centres_only=True)
-        z = w0 * depth[t_idx, 0] + w1 * depth[t_idx, 1] + w2 * depth[t_idx, 2]
-        cell = iy * nx + ix
-        # a view that sees the model edge-on (a flat mesh whose plane holds the view axis)
-        # covers no cell: nothing wins, the faces are still drawn as lines of zero width
-        win_cell, win_pair = _front_most(cell, z, ny * nx)
-        win_face = t_idx[win_pair]
-        shown = np.zeros(len(F), dtype=bool)
-        shown[win_face] = True
 
-        draw = np.nonzero(front | shown)[0]
-        draw = draw[np.argsort(depth[draw].mean(1), kind="stable")]     # far to near
-        _fill_faces(backend, tri[draw], rgb[draw])
+def _views_scale(p0: np.ndarray, rots: dict, boxes) -> float:
+    """One scale (mm per model mm) for every view, so the views compare; p0 : (v, 3) centred."""
+    s = math.inf
+    for name, _, _, bw, bh in boxes:
+        ext = np.ptp((p0 @ rots[name].T)[:, :2], axis=0)
+        s = min(s, bw / max(ext[0], 1e-12), (bh - TEXT_CAP * 2.5) / max(ext[1], 1e-12))
+    return s
 
-        # template borders: a seam side shows when the z-buffer, just inside the face
-        # next to the side's middle, sees this template
-        fs, ks = np.nonzero(seam & front[:, None])
-        if len(fs):
-            a, b = tri[fs, ks], tri[fs, (ks + 1) % 3]
-            inner = 0.5 * (a + b) + 0.15 * (tri[fs].mean(1) - 0.5 * (a + b))
-            cx = np.clip(((inner[:, 0] - bx) / VIEW_CELL).astype(np.int64), 0, nx - 1)
-            cy = np.clip(((inner[:, 1] - top) / VIEW_CELL).astype(np.int64), 0, ny - 1)
-            seen = np.full(ny * nx, -1, dtype=np.int64)
-            seen[win_cell] = ftemp[win_face]
-            vis = seen[cy * nx + cx] == ftemp[fs]
-            _lines(backend, np.stack([a[vis], b[vis]], axis=1), seam_style)
 
-        # numbers: at the visible point of each template farthest from its border
-        flat = np.full(ny * nx, -1, dtype=np.int64)
-        flat[win_cell] = np.where(front[win_face], ftemp[win_face], -1)
-        img = flat.reshape(ny, nx)
-        pad = np.pad(img, 1, constant_values=-1)
-        interior = ((pad[1:-1, 1:-1] == pad[:-2, 1:-1]) & (pad[1:-1, 1:-1] == pad[2:, 1:-1])
-                    & (pad[1:-1, 1:-1] == pad[1:-1, :-2]) & (pad[1:-1, 1:-1] == pad[1:-1, 2:])
-                    & (img >= 0))
-        dist = distance_transform_edt(interior) * VIEW_CELL
-        flat_img, flat_d = img.reshape(-1), dist.reshape(-1)
-        ok = flat_img >= 0
-        if not ok.any():
-            continue
-        idx = np.nonzero(ok)[0]
-        o = np.lexsort((-flat_d[idx], flat_img[idx]))
-        idx = idx[o]
-        firsts = idx[np.r_[True, flat_img[idx][1:] != flat_img[idx][:-1]]]
-        firsts = firsts[np.argsort(-flat_d[firsts], kind="stable")]     # roomiest regions first
-        for c in firsts:
-            t = int(flat_img[c])
-            d = float(flat_d[c])
-            x, y = bx + (c % nx + 0.5) * VIEW_CELL, top + (c // nx + 0.5) * VIEW_CELL
+@dataclass(frozen=True)
+class _View:
+    """One view projected into its box, with the z-buffer's answer of what it shows.
+
+    tri : (f, 3, 2) float64 page mm; rgb : (f, 3) shaded colours; front : (f,) bool seen from
+    outside; drawn : face indices to fill, far to near; win_cell / win_face : (c,) int64 each
+    covered z-buffer cell and the face it shows; box : (x, top, w, h) of the drawing area;
+    nx, ny : z-buffer cells across and down
+    """
+
+    tri: np.ndarray
+    rgb: np.ndarray
+    front: np.ndarray
+    drawn: np.ndarray
+    win_cell: np.ndarray
+    win_face: np.ndarray
+    box: tuple[float, float, float, float]
+    nx: int
+    ny: int
+
+
+def _project(p0: np.ndarray, F: np.ndarray, rot: np.ndarray, s: float, box, base: np.ndarray) -> _View:
+    """The faces of the centred vertices `p0` seen through `rot` at scale `s` in `box`."""
+    bx, top, bw, vh = box
+    p = p0 @ rot.T                                                    # (v, 3) view coords
+    page = np.stack([bx + bw / 2 + p[:, 0] * s, top + vh / 2 - p[:, 1] * s], axis=1)
+    tri = page[F]                                                    # (f, 3, 2)
+    depth = p[F, 2]                                                  # (f, 3)
+    # y-down page: a face seen from its outside (ccw in y-up) has negative shoelace area
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    front = (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]) < 0
+    n3 = np.cross(p[F[:, 1]] - p[F[:, 0]], p[F[:, 2]] - p[F[:, 0]])
+    n3 /= np.maximum(np.linalg.norm(n3, axis=1), 1e-300)[:, None]
+    shade = 0.62 + 0.38 * np.abs(n3 @ LIGHT)
+    rgb = base * shade[:, None]
+    rgb[~front] *= 0.6                                              # inside seen through a hole
+
+    # z-buffer: which face each cell shows
+    nx, ny = int(math.ceil(bw / VIEW_CELL)), int(math.ceil(vh / VIEW_CELL))
+    cells_tri = (tri - [bx, top]) / VIEW_CELL
+    t_idx, iy, ix, w0, w1, w2 = triangle_cells(cells_tri, (ny, nx), centres_only=True)
+    z = w0 * depth[t_idx, 0] + w1 * depth[t_idx, 1] + w2 * depth[t_idx, 2]
+    # a view that sees the model edge-on (a flat mesh whose plane holds the view axis)
+    # covers no cell: nothing wins, the faces are still drawn as lines of zero width
+    win_cell, win_pair = _front_most(iy * nx + ix, z, ny * nx)
+    win_face = t_idx[win_pair]
+    shown = np.zeros(len(F), dtype=bool)
+    shown[win_face] = True
+    drawn = np.nonzero(front | shown)[0]
+    drawn = drawn[np.argsort(depth[drawn].mean(1), kind="stable")]     # far to near
+    return _View(tri, rgb, front, drawn, win_cell, win_face, (bx, top, bw, vh), nx, ny)
+
+
+_SEAM_LINE = LineStyle(width=0.2, rgb=(0.15, 0.15, 0.15))
+
+
+def _draw_borders(backend: Backend, view: _View, seam: np.ndarray, ftemp: np.ndarray) -> None:
+    """Template borders: a seam side shows when the z-buffer, just inside the face next to the
+    side's middle, sees this template."""
+    tri, (bx, top, _, _), nx, ny = view.tri, view.box, view.nx, view.ny
+    fs, ks = np.nonzero(seam & view.front[:, None])
+    if not len(fs):
+        return
+    a, b = tri[fs, ks], tri[fs, (ks + 1) % 3]
+    inner = 0.5 * (a + b) + 0.15 * (tri[fs].mean(1) - 0.5 * (a + b))
+    cx = np.clip(((inner[:, 0] - bx) / VIEW_CELL).astype(np.int64), 0, nx - 1)
+    cy = np.clip(((inner[:, 1] - top) / VIEW_CELL).astype(np.int64), 0, ny - 1)
+    seen = np.full(ny * nx, -1, dtype=np.int64)
+    seen[view.win_cell] = ftemp[view.win_face]
+    vis = seen[cy * nx + cx] == ftemp[fs]
+    _lines(backend, np.stack([a[vis], b[vis]], axis=1), _SEAM_LINE)
+
+
+def _number_spots(view: _View, ftemp: np.ndarray) -> list[tuple[int, float, float, float]]:
+    """Each template's visible point farthest from its region's border in `view`:
+    (template, distance mm, x, y), roomiest first."""
+    nx, ny, (bx, top, _, _) = view.nx, view.ny, view.box
+    flat = np.full(ny * nx, -1, dtype=np.int64)
+    flat[view.win_cell] = np.where(view.front[view.win_face], ftemp[view.win_face], -1)
+    img = flat.reshape(ny, nx)
+    pad = np.pad(img, 1, constant_values=-1)
+    interior = ((pad[1:-1, 1:-1] == pad[:-2, 1:-1]) & (pad[1:-1, 1:-1] == pad[2:, 1:-1])
+                & (pad[1:-1, 1:-1] == pad[1:-1, :-2]) & (pad[1:-1, 1:-1] == pad[1:-1, 2:])
+                & (img >= 0))
+    dist = (distance_transform_edt(interior) * VIEW_CELL).reshape(-1)
+    idx = np.nonzero(flat >= 0)[0]
+    if not len(idx):
+        return []
+    idx = idx[np.lexsort((-dist[idx], flat[idx]))]
+    firsts = idx[np.r_[True, flat[idx][1:] != flat[idx][:-1]]]
+    firsts = firsts[np.argsort(-dist[firsts], kind="stable")]
+    return [(int(flat[c]), float(dist[c]), bx + (c % nx + 0.5) * VIEW_CELL, top + (c // nx + 0.5) * VIEW_CELL)
+            for c in firsts]
+
+
+class _Numbers:
+    """The template numbers over all views: each where its template has room, never covering
+    another number; a template with room in no view gets one where it shows most."""
+
+    def __init__(self, backend: Backend, style: RenderStyle, n_templates: int):
+        self.backend, self.style = backend, style
+        self.done = np.zeros(n_templates, dtype=bool)
+        self.fallback: dict[int, tuple[float, float, float, float, str]] = {}
+        self.discs: list[tuple[float, float, float]] = []          # numbers placed so far: x, y, radius
+
+    def _free(self, x: float, y: float, r: float) -> bool:
+        if not self.discs:
+            return True
+        d = np.asarray(self.discs)
+        return bool((np.hypot(d[:, 0] - x, d[:, 1] - y) >= d[:, 2] + r + 0.3).all())
+
+    def _put(self, t: int, text: str, x: float, y: float, r: float) -> None:
+        _number(self.backend, self.style, text, x, y, r)
+        self.discs.append((x, y, r))
+        self.done[t] = True
+
+    def place_in(self, view: _View, ftemp: np.ndarray) -> None:
+        for t, d, x, y in _number_spots(view, ftemp):
             text = template_number(t)
-            r = max(style.text_width(text, NUMBER_CAP) / 2, NUMBER_CAP * 0.6) + 0.5
-            if d >= r * 0.9 and free(x, y, r):
-                _number(backend, style, text, x, y, r)
-                discs.append((x, y, r))
-                labels_done[t] = True
-            elif t not in fallback or d > fallback[t][0]:
-                fallback[t] = (d, x, y, r, text)
-    # a template too small to hold its number in any view gets it where it shows most,
-    # unless that would cover another number
-    for t, (_, x, y, r, text) in sorted(fallback.items(), key=lambda kv: -kv[1][0]):
-        if not labels_done[t] and free(x, y, r):
-            _number(backend, style, text, x, y, r)
-            discs.append((x, y, r))
-            labels_done[t] = True
+            r = max(self.style.text_width(text, NUMBER_CAP) / 2, NUMBER_CAP * 0.6) + 0.5
+            if d >= r * 0.9 and self._free(x, y, r):
+                self._put(t, text, x, y, r)
+            elif t not in self.fallback or d > self.fallback[t][0]:
+                self.fallback[t] = (d, x, y, r, text)
+
+    def place_fallbacks(self) -> None:
+        for t, (_, x, y, r, text) in sorted(self.fallback.items(), key=lambda kv: -kv[1][0]):
+            if not self.done[t] and self._free(x, y, r):
+                self._put(t, text, x, y, r)
 
 
 def _front_most(cell: np.ndarray, z: np.ndarray, n_cells: int) -> tuple[np.ndarray, np.ndarray]:
@@ -413,21 +460,78 @@ def draw_assembly(fab: Fabrication, mesh_mm: Mesh, backend: Backend, style: Rend
 
     mesh_mm : the model in millimetres (faces indexed as in the templates)
     """
+    mesh_mm = _stood_up(mesh_mm, fab.up)
+    plan = _plan(fab, mesh_mm, style)
+    ftemp = _face_template(fab, mesh_mm.n_faces)
+    folds = _fold_edges(fab)
+    # the model in its own colours when it has them and they are printed
+    face_rgb = None
+    if fab.paint is not None and style.printing.texture and fab.paint.n_faces == mesh_mm.n_faces:
+        face_rgb = np.clip(np.asarray(fab.paint.face_rgb, dtype=np.float64), 0.0, 1.0)
+    first_table = next(i for i, (_, r) in enumerate(plan.pages) if r is not None)
+    total = len(plan.pages)
+    page, pitch = plan.page, plan.pitch
+    for k, (boxes, page_rows) in enumerate(plan.pages):
+        head = SEP.join([fab.model_name, "assembly", f"page {k + 1} of {total}"])
+        backend.begin_page(page.width, page.height, head)
+        if k == 0:
+            y = _draw_title(backend, style, fab, plan, head)
+        else:
+            backend.text(head, page.x0, page.y0 + pitch / 2, TEXT_CAP, 0.0, "header", anchor="start")
+            y = plan.top_of_page
+        if boxes:
+            draw_views(backend, style, mesh_mm, ftemp, boxes, folds, face_rgb)
+            y = plan.table_y if plan.table_y is not None else y
+        if page_rows is not None:
+            if k == first_table:
+                backend.text("Build order", page.x0, y, TEXT_CAP * 1.2, 0.0, "header", anchor="start")
+                y += pitch
+            y = max([_draw_table(backend, style, page.x0 + c * (plan.col_w + COLUMN_GAP), plan.col_w, col, y)
+                     for c, col in enumerate(page_rows) if col] or [y])
+        if k == total - 1 and plan.tabless_lines:
+            y += pitch * 0.5
+            for line in plan.tabless_lines:
+                backend.text(line, page.x0, y, TEXT_CAP, 0.0, "note", anchor="start")
+                y += pitch
+        backend.end_page()
+    return total
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """What goes on which assembly page.
+
+    pages : per page (view boxes (name, x, y, w, h) or None, table columns of rows or None);
+    steps : the wrapped lines of each building step; table_y : where the table starts under
+    the views on page 1 (None: the views fill their pages); tabless_lines : the closing note
+    """
+
+    page: _Page
+    pitch: float
+    col_w: float
+    steps: list[list[str]]
+    n_templates: int
+    top_of_page: float
+    table_y: float | None
+    tabless_lines: list[str]
+    pages: list[tuple[list | None, list | None]]
+
+
+def _plan(fab: Fabrication, mesh_mm: Mesh, style: RenderStyle) -> _Plan:
+    """Lay out the views and split the build-order table into columns and pages."""
     page = _page_of(fab)
     width = page.x1 - page.x0
     pitch = TEXT_CAP * LINE_GAP
-    mesh_mm = _stood_up(mesh_mm, fab.up)
     n_templates = sum(len(sh.templates) for sh in fab.sheets)
     n_cols = 2 if n_templates > TWO_COLUMNS else 1
     col_w = (width - COLUMN_GAP * (n_cols - 1)) / n_cols
-    rows = _table_cells(style, fab, col_w)
-    names = list(VIEWS)
     small = n_templates <= SMALL_MODEL
-
     # page 1: title, steps, views; the table starts below the views when there is room
     steps = [wrap(style, f"{i + 1}. {s}", TEXT_CAP, width - 4) for i, s in enumerate(STEPS)]
     y_views = page.y0 + TITLE_CAP * 2.2 + pitch * 1.5 + sum(len(s) for s in steps) * pitch + pitch
     top_of_page = page.y0 + pitch * 2
+    names = list(VIEWS)
+    table_y: float | None
     if small:
         view_h = min(page.y1 - y_views, (page.y1 - page.y0) * 0.62)
         bw, bh = width / 3, view_h / 2
@@ -439,23 +543,32 @@ def draw_assembly(fab: Fabrication, mesh_mm: Mesh, backend: Backend, style: Rend
         for pair in (names[2:4], names[4:6]):
             view_pages.append(_pair_boxes(mesh_mm, pair, page.x0, top_of_page, width, page.y1 - top_of_page))
         table_y = None
-
-    # split the rows into pages
     tabless_lines = []
     if fab.tabless:
         tabless_lines = wrap(style, "* no tab, no room for one: join these seams with a strip of tape "
                              "or glue paper behind them: " + ", ".join(str(int(s)) for s in fab.tabless),
                              TEXT_CAP, width)
-    # pages -> columns -> rows
-    table_pages: list[list[list]] = [[[]]]
-    if table_y is not None:
-        col_start = table_y + 2 * pitch + 0.6
+    col_start = (table_y if table_y is not None else top_of_page) + 2 * pitch + 0.6
+    closing = pitch * (len(tabless_lines) + 1) if tabless_lines else None
+    table_pages = _table_pages(_table_cells(style, fab, col_w), n_cols, col_start,
+                               top_of_page + pitch + 0.6, page.y1, closing)
+    pages: list[tuple[list | None, list | None]]
+    if small:
+        pages = [(view_pages[0], table_pages[0])] + [(None, r) for r in table_pages[1:]]
     else:
-        col_start = top_of_page + pitch * 2 + 0.6
-    fresh = top_of_page + pitch + 0.6
+        pages = [(v, None) for v in view_pages] + [(None, r) for r in table_pages]
+    return _Plan(page, pitch, col_w, steps, n_templates, top_of_page, table_y, tabless_lines, pages)
+
+
+def _table_pages(rows, n_cols: int, col_start: float, fresh: float, bottom: float,
+                 closing: float | None) -> list[list[list]]:
+    """The table's rows (height, cells) split into pages of `n_cols` columns: the first column
+    starts at `col_start`, a fresh page's at `fresh`; a closing note `closing` mm tall (None: no
+    note) that no longer fits under the last row gets a page of its own."""
+    table_pages: list[list[list]] = [[[]]]
     y = col_start
     for h, cells in rows:
-        if y + h > page.y1:
+        if y + h > bottom:
             cols = table_pages[-1]
             if cols[-1] and len(cols) < n_cols:              # next column, same page
                 cols.append([])
@@ -465,58 +578,25 @@ def draw_assembly(fab: Fabrication, mesh_mm: Mesh, backend: Backend, style: Rend
                 col_start = y = fresh
         table_pages[-1][-1].append((h, cells))
         y += h
-    if tabless_lines and y + pitch * (len(tabless_lines) + 1) > page.y1:
+    if closing is not None and y + closing > bottom:
         table_pages.append([[]])
-    # page plan: (view boxes or None, table rows or None)
-    plan: list[tuple[list | None, list | None]]
-    if small:
-        plan = [(view_pages[0], table_pages[0])] + [(None, r) for r in table_pages[1:]]
-    else:
-        plan = [(v, None) for v in view_pages] + [(None, r) for r in table_pages]
-    total = len(plan)
-    first_table = next(i for i, (_, r) in enumerate(plan) if r is not None)
+    return table_pages
 
-    size = model_size_text(fab)
-    info = SEP.join(p for p in (scale_text(fab), size, f"{n_templates} templates on {len(fab.sheets)} sheets")
-                    if p)
-    ftemp = _face_template(fab, mesh_mm.n_faces)
-    folds = _fold_edges(fab)
-    # the model in its own colours when it has them and they are printed
-    face_rgb = None
-    if fab.paint is not None and style.printing.texture and fab.paint.n_faces == mesh_mm.n_faces:
-        face_rgb = np.clip(np.asarray(fab.paint.face_rgb, dtype=np.float64), 0.0, 1.0)
-    for k, (boxes, page_rows) in enumerate(plan):
-        head = SEP.join([fab.model_name, "assembly", f"page {k + 1} of {total}"])
-        backend.begin_page(page.width, page.height, head)
-        if k == 0:
-            y = page.y0 + TITLE_CAP
-            backend.text(f"How to build {fab.model_name}", page.x0, y, TITLE_CAP, 0.0, "header", anchor="start")
-            backend.text(head, page.x1 - style.text_width(head, TEXT_CAP), page.y0 + TEXT_CAP / 2, TEXT_CAP,
-                         0.0, "header", anchor="start")
-            y += TITLE_CAP * 1.2 + pitch
-            backend.text(info, page.x0, y, TEXT_CAP, 0.0, "header", anchor="start")
-            y += pitch * 1.5
-            for lines in steps:
-                for i, line in enumerate(lines):
-                    backend.text(line, page.x0 + (0 if i == 0 else 3.5), y, TEXT_CAP, 0.0, "note", anchor="start")
-                    y += pitch
-        else:
-            y = page.y0 + pitch / 2
-            backend.text(head, page.x0, y, TEXT_CAP, 0.0, "header", anchor="start")
-            y = top_of_page
-        if boxes:
-            draw_views(backend, style, mesh_mm, ftemp, boxes, folds, face_rgb)
-            y = table_y if table_y is not None else y
-        if page_rows is not None:
-            if k == first_table:
-                backend.text("Build order", page.x0, y, TEXT_CAP * 1.2, 0.0, "header", anchor="start")
-                y += pitch
-            y = max([_draw_table(backend, style, page.x0 + c * (col_w + COLUMN_GAP), col_w, col, y)
-                     for c, col in enumerate(page_rows) if col] or [y])
-        if k == total - 1 and tabless_lines:
-            y += pitch * 0.5
-            for line in tabless_lines:
-                backend.text(line, page.x0, y, TEXT_CAP, 0.0, "note", anchor="start")
-                y += pitch
-        backend.end_page()
-    return total
+
+def _draw_title(backend: Backend, style: RenderStyle, fab: Fabrication, plan: _Plan, head: str) -> float:
+    """Page 1's title, header, the model's scale and size, and the steps; returns the y below."""
+    page, pitch = plan.page, plan.pitch
+    y = page.y0 + TITLE_CAP
+    backend.text(f"How to build {fab.model_name}", page.x0, y, TITLE_CAP, 0.0, "header", anchor="start")
+    backend.text(head, page.x1 - style.text_width(head, TEXT_CAP), page.y0 + TEXT_CAP / 2, TEXT_CAP,
+                 0.0, "header", anchor="start")
+    y += TITLE_CAP * 1.2 + pitch
+    info = SEP.join(p for p in (scale_text(fab), model_size_text(fab),
+                                f"{plan.n_templates} templates on {len(fab.sheets)} sheets") if p)
+    backend.text(info, page.x0, y, TEXT_CAP, 0.0, "header", anchor="start")
+    y += pitch * 1.5
+    for lines in plan.steps:
+        for i, line in enumerate(lines):
+            backend.text(line, page.x0 + (0 if i == 0 else 3.5), y, TEXT_CAP, 0.0, "note", anchor="start")
+            y += pitch
+    return y
