@@ -21,7 +21,9 @@ DATA = Path(__file__).parent / "data"
 #: marching-cubes mesh keeps faces with 3 mm sides at 300 mm: under the rules (2 mm cap height,
 #: 0.4 mm from every line, inside the face) no box at any of the angles tried fits in 20 % of its
 #: corners nor in 24 % of its seam sides (on the tab or beside the seam), so at most 80 % and 77 %.
-CASES = {"sphere": ("sphere56.obj", "150mm", 1.0, 1.0), "bunny": ("bunny-mc1908.obj", "300mm", 0.62, 0.73)}
+CASES = {"sphere": ("sphere56.obj", "150mm", 1.0, 1.0), "bunny": ("bunny-mc1908.obj", "300mm", 0.62, 0.73),
+         # small faces: most template numbers go on a tab or across folds (measured 9.3 % and 51.0 %)
+         "bunny150": ("bunny-mc1908.obj", "150mm", 0.09, 0.5)}
 
 
 @pytest.fixture(scope="module", params=list(CASES))
@@ -46,12 +48,48 @@ def test_every_label_lies_inside_its_face_or_tab_by_the_margin(sheets):
             box = Polygon(label_box(lab))
             if lab.face >= 0:
                 assert _shrunk(faces[lab.face], cfg.margin).contains(box), (lab, faces[lab.face])
+            elif lab.role == "template":
+                # a number no face holds: on its piece (a tab, or across folds), never across a cut
+                piece = Polygon(next(t for t in sheet.templates if t.index == lab.ref).outline)
+                # the outline is not convex: the margin is the box's distance to it
+                assert piece.contains(box) and box.distance(piece.exterior) >= cfg.margin - 1e-6, lab
+                assert min(shapely.LineString(c).distance(box) for c in _cuts(sheet)) >= cfg.margin - 1e-6, lab
             elif lab.role == "vertex":
                 # a vertex label on a tab: inside a tab by the margin (which tab: see the paper-point test)
                 assert any(_shrunk(t.polygon, cfg.margin).contains(box) for t in sheet.tabs), lab
             else:
                 tabs = [t for t in sheet.tabs if t.seam == lab.ref]
                 assert tabs and any(_shrunk(t.polygon, cfg.margin).contains(box) for t in tabs), lab
+
+
+def _cuts(sheet) -> list[np.ndarray]:
+    return [np.vstack([s.points, s.points[:1]]) if s.closed else s.points for s in sheet.strokes if s.role == "cut"]
+
+
+def test_every_template_is_numbered_where_its_piece_has_room(sheets):
+    name, result, cfg = sheets
+    share, dropped = result.stats.labels.template, set(result.stats.labels.dropped_template)
+    labs = [lab for s in result.fabrication.sheets for lab in s.labels if lab.role == "template"]
+    assert sorted(lab.ref for lab in labs) == sorted(set(range(share.total)) - dropped)
+    assert share.kept / share.total >= (1.0 if name == "sphere" else 0.95), share
+    if name != "bunny150":
+        return
+    # at 150 mm most pieces are too small for a number in a face: it went on a tab or across folds
+    on_tab = across = 0
+    for sheet in result.fabrication.sheets:
+        tabs_of: dict[int, list] = {}
+        for t in sheet.templates:
+            faces = set(t.faces.tolist())
+            tabs_of[t.index] = [tab.polygon for tab in sheet.tabs if tab.face in faces]
+        for lab in sheet.labels:
+            if lab.role == "template" and lab.face < 0:
+                box = Polygon(label_box(lab))
+                if any(_shrunk(p, cfg.margin).contains(box) for p in tabs_of[lab.ref]):
+                    on_tab += 1
+                    assert lab.size >= cfg.min_size - 1e-9 and lab.size <= cfg.size + 1e-9
+                else:
+                    across += 1
+    assert on_tab > 5 and across > 5 and on_tab + across > share.total / 2, (on_tab, across)
 
 
 def test_no_two_labels_overlap(sheets):

@@ -10,6 +10,7 @@ role, the font. It is read from the ``render:`` section of a profile (or any map
       legend: true               # cut / mountain / valley / tab samples
       text_color: "#000000"
       seam_color: "#0040b3"      # seam ids, apart from the black hex vertex labels
+      number_color: "#007a33"    # template numbers, apart from both where they shrink to label size
       lines:                     # per stroke role: cut mountain valley flat tab-hinge mark line
         cut:    {width: 0.3mm, color: black}
         valley: {width: 0.25mm, dash: [3mm, 1.5mm], color: "#0059cc"}
@@ -209,6 +210,8 @@ class RenderStyle:
     header, legend : draw the header line / the legend on every sheet
     text_rgb : colour of all text, in [0, 1]
     seam_rgb : colour of seam ids (role 'edge'), so they never pass for hex vertex labels
+    number_rgb : colour of template numbers (role 'template'): where one shrinks to the labels'
+      size (a small piece, on a tab) it must not pass for a hex vertex label or a seam id
     printing : how the model's texture and colours are printed (the profile's ``print:`` section)
     """
 
@@ -219,6 +222,7 @@ class RenderStyle:
     legend: bool = True
     text_rgb: tuple[float, float, float] = (0.0, 0.0, 0.0)
     seam_rgb: tuple[float, float, float] = (0.0, 0.25, 0.7)
+    number_rgb: tuple[float, float, float] = (0.0, 0.48, 0.2)
     printing: PrintProfile = field(default_factory=PrintProfile)
 
     def halo_color(self, role: str) -> tuple[float, float, float]:
@@ -228,7 +232,9 @@ class RenderStyle:
 
     def text_color(self, role: str) -> tuple[float, float, float]:
         """Colour of a label of `role`."""
-        return self.seam_rgb if role == "edge" else self.text_rgb
+        if role == "edge":
+            return self.seam_rgb
+        return self.number_rgb if role == "template" else self.text_rgb
 
     def __post_init__(self):
         # every role present, whatever the caller passed; code building a style gets the same
@@ -323,11 +329,12 @@ RENDER_FIELDS = {
     "legend": Bool(),
     "text_color": Custom(parse_color),
     "seam_color": Custom(parse_color),
+    "number_color": Custom(parse_color),
     "lines": Custom(_lines),
     "fills": Custom(_fills),
 }
 #: file key -> RenderStyle field, where they differ
-_FIELD_OF = {"text_color": "text_rgb", "seam_color": "seam_rgb"}
+_FIELD_OF = {"text_color": "text_rgb", "seam_color": "seam_rgb", "number_color": "number_rgb"}
 
 
 def read_render(value, key: Key) -> tuple[dict, frozenset[str]]:

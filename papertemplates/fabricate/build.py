@@ -11,6 +11,7 @@ import numpy as np
 from .. import drawing
 from ..config.profile import Profile
 from ..errors import ConfigError, SheetError
+from ..geometry import boxes_apart
 from ..layout import pack
 from ..look import paint_faces
 from ..mesh import Mesh
@@ -20,9 +21,9 @@ from ..unfold import UnfoldOptions, unfold
 from ..unfold.grow import check_faces_fit
 from ..unfold.metrics import compute_metrics
 from ..unfold.net import Net, Sheet, Template
-from .labels import (Options, choose_picks, edge_options, labels_of, paper_points, place_on_tabs,
-                     place_template_numbers, share_points, tab_corner_options, tab_options, template_options,
-                     vertex_options)
+from .labels import (Options, box_corners, choose_picks, edge_options, label_box, labels_of, paper_points,
+                     place_on_tabs, place_template_numbers, reads_upside_down, share_points, tab_corner_options,
+                     tab_number_options, tab_options, template_options, text_width, vertex_options)
 from .model import (FabSheet, FabStats, FabTemplate, Fabrication, Fill, Label, LabelReport, LabelShare, Paper,
                     Stroke, Tab, TemplatePlacement)
 from .outline import template_outline
@@ -30,7 +31,7 @@ from .refine import Join, build_order, leaf_moves, merge_small, slit_moves, spli
 from .registration import registration_marks, sheet_origin
 from .scale import model_scale, scaled_mesh
 from .seams import EdgeRoles, edge_roles
-from .tabs import PULL_BACK, STEEP_SIDES, place_all_tabs
+from .tabs import PULL_BACK, STEEP_SIDES, place_all_tabs, tab_size
 
 
 @dataclass(frozen=True, eq=False)
@@ -732,6 +733,9 @@ def _sheets(mm: Mesh, profile: Profile, tabbed: TabbedTemplates, outlines, place
                                   angle=float(np.degrees(mm.fold_angle[t.face, t.side]))))
         labels = _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_placed, tab_on_side,
                                dropped)
+        if profile.labels.template:
+            labels.extend(_numbers_off_faces(members, local, tab_on_side, tab_placed, fab_templates, strokes,
+                                             labels, profile.labels, dropped))
         reg = origin = None
         if profile.registration.marks:
             m_strokes, m_fills, reg = registration_marks(W, H, profile.registration)
@@ -827,15 +831,15 @@ def _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_plac
     labels, lost = labels_of(opts, pick) + on_tabs, np.nonzero(pick < 0)[0]
     if cfg.template:
         # template numbers last, into whichever of the roomiest faces the others leave room in
-        numbers = []
+        numbers, no_face = [], []
         for i in members:
             o = template_options(str(i + 1), local[i].faces, tri[local[i].faces], cfg, i, candidates=6)
             if len(o):
                 numbers.append(o)
             else:
-                dropped["template"].append(i)
+                no_face.append(i)
         labels, lost, no_room = place_template_numbers(opts, labels, lost, numbers, gap, cfg.min_size)
-        dropped["template"].extend(no_room)
+        dropped["template"].extend(sorted(no_face + no_room))
     for i in lost:
         if opts.role[i] == "vertex":
             dropped["vertex"].append([int(opts.face[i]), int(opts.corner[i])])
@@ -852,6 +856,123 @@ def _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_plac
                                   for i in np.nonzero((point >= 0) & ~shown[np.maximum(point, 0)])[0])
         dropped["on_tabs"].extend(lab.ref for lab in on_tabs)
     return labels
+
+
+def _numbers_off_faces(members: list[int], local, tab_on_side, tab_placed, fab_templates, strokes, labels,
+                       cfg, dropped: dict[str, list]) -> list[Label]:
+    """Template numbers of this sheet's templates that no face holds (in ``dropped["template"]``),
+    placed where else the piece has room: on one of its tabs, else anywhere on the piece across its
+    folds (never across a cut). A person needs the number to find the piece the build order names,
+    before gluing, so the tabs and the folds are fair places for it. Removes the templates it
+    numbers from ``dropped["template"]``; returns the labels."""
+    missing = sorted(set(members) & set(dropped["template"]))
+    if not missing:
+        return []
+    gap = 0.5 * cfg.margin
+    out, rest = _tab_template_numbers(missing, local, tab_on_side, tab_placed, labels, cfg, gap)
+    outline = {t.index: t.outline for t in fab_templates}
+    # every cut on the sheet, closed paths closed: a number may cross folds, never a cut
+    cuts = [np.vstack([s.points, s.points[:1]]) if s.closed else s.points for s in strokes if s.role == drawing.CUT]
+    for i in rest:
+        lab = _piece_number(i, outline[i], cuts, labels + out, cfg, gap)
+        if lab is not None:
+            out.append(lab)
+    numbered = {lab.ref for lab in out}
+    dropped["template"][:] = [t for t in dropped["template"] if t not in numbered]
+    return out
+
+
+#: mm between the spots tried for a template number across a piece's folds
+_NUMBER_GRID = 0.5
+
+
+def _piece_number(i: int, outline: np.ndarray, cuts: list[np.ndarray], labels: list[Label], cfg, gap: float
+                  ) -> Label | None:
+    """Template `i`'s number anywhere on its piece (outline (k, 2) mm on the sheet), the margin
+    clear of every cut (the outline, slits) and `gap` clear of `labels`: upright, as large as
+    ``labels.template_size`` allows down to ``labels.min_size``, at the spot farthest from the cuts
+    first. None when the piece has no such room."""
+    import shapely
+
+    lo, hi = outline.min(axis=0), outline.max(axis=0)
+    near = [c for c in cuts if np.all(c.max(axis=0) >= lo - 1e-9) and np.all(c.min(axis=0) <= hi + 1e-9)]
+    room = shapely.Polygon(outline).buffer(-cfg.margin)
+    if near:
+        room = room.difference(shapely.union_all([shapely.LineString(c) for c in near if len(c) > 1])
+                               .buffer(cfg.margin))
+    if room.is_empty:
+        return None
+    gx, gy = np.meshgrid(np.arange(lo[0], hi[0], _NUMBER_GRID), np.arange(lo[1], hi[1], _NUMBER_GRID))
+    pts = shapely.points(gx.ravel(), gy.ravel())
+    inside = shapely.contains(room, pts)
+    if not inside.any():
+        return None
+    pts = pts[inside]
+    depth = shapely.distance(room.boundary, pts)
+    spots = shapely.get_coordinates(pts[np.argsort(-depth, kind="stable")])          # (m, 2) deepest first
+    placed = np.array([label_box(lab) for lab in labels]).reshape(-1, 4, 2)
+    text, amb = str(i + 1), reads_upside_down(str(i + 1))
+    top = max(cfg.template_size, cfg.size)
+    for size in np.unique(np.round(np.linspace(top, min(cfg.min_size, top), 7), 6))[::-1]:
+        w = text_width(text, size)
+        boxes = box_corners(spots[:, 0], spots[:, 1], w, size, 0.0, amb)            # (m, 4, 2)
+        fits = shapely.contains(room, shapely.polygons(boxes))
+        for j in np.nonzero(fits)[0]:
+            box = boxes[j]
+            near_l = np.all((placed.min(1) <= box.max(0) + gap) & (placed.max(1) >= box.min(0) - gap), axis=1)
+            if not near_l.any() or boxes_apart(box[None], placed[near_l], gap).all():
+                return Label(text=text, x=float(spots[j, 0]), y=float(spots[j, 1]), size=float(size), angle=0.0,
+                             role="template", anchor="middle", ambiguous=amb, face=-1, ref=i)
+    return None
+
+
+def _tab_template_numbers(missing: list[int], local, tab_on_side, tab_placed, labels: list[Label], cfg,
+                          gap: float) -> tuple[list[Label], list[int]]:
+    """Template numbers that no face of their template holds, on one of the template's tabs
+    instead (text along the seam, the largest tab first, clear by `gap` of every label already
+    there). The tab is part of the piece until it is glued, which is when the number is read.
+    Returns the labels and the templates (of `missing`) that still have no number."""
+    if not missing:
+        return [], []
+    template_of = {int(f): i for i in missing for f in local[i].faces}
+    tabs_of: dict[int, list[int]] = {}
+    for (f, _), t in tab_on_side.items():
+        i = template_of.get(int(f))
+        if i is not None:
+            tabs_of.setdefault(i, []).append(int(t))
+    placed = np.array([label_box(lab) for lab in labels]).reshape(-1, 4, 2)      # (n, 4, 2) mm
+    lo, hi = placed.min(axis=1), placed.max(axis=1)
+    out: list[Label] = []
+    nowhere: list[int] = []
+    for i in missing:
+        ts = sorted(tabs_of.get(i, []), key=lambda t: -tab_size(tab_placed[t].polygon)[0])   # longest first
+        got = None
+        if ts:
+            polys = np.array([tab_placed[t].polygon for t in ts]).reshape(-1, 4, 2)
+            cands = tab_number_options([str(i + 1)] * len(ts), polys, np.full(len(ts), i), -1 - np.array(ts), cfg)
+            got = _first_clear(cands, placed, lo, hi, gap)
+        if got is None:
+            nowhere.append(i)
+            continue
+        lab = labels_of(cands.take([got[0]]), np.array([got[1]]))[0]
+        out.append(lab)
+        box = label_box(lab)[None]
+        placed = np.concatenate([placed, box])
+        lo, hi = np.concatenate([lo, box.min(1)]), np.concatenate([hi, box.max(1)])
+    return out, nowhere
+
+
+def _first_clear(cands: Options, placed: np.ndarray, lo: np.ndarray, hi: np.ndarray, gap: float
+                 ) -> tuple[int, int] | None:
+    """The first option (row, column) of `cands` whose box keeps `gap` from every box in `placed`
+    (n, 4, 2) (lo, hi : (n, 2) their corners' extremes), or None."""
+    for r in range(len(cands)):
+        for j in np.nonzero(cands.ok[r])[0]:
+            box = cands.boxes[r, j]
+            near = np.all((lo <= box.max(0) + gap) & (hi >= box.min(0) - gap), axis=1)
+            if not near.any() or boxes_apart(box[None], placed[near], gap).all():
+                return r, int(j)
+    return None
 
 
 def _tab_corner_labels(opts: Options, pick: np.ndarray, point: np.ndarray, tri: np.ndarray, tab_on_side,

@@ -547,6 +547,35 @@ def tab_options(texts: list[str], polys: np.ndarray, refs: np.ndarray, keys: np.
                    np.repeat(room.ang[:, None], Cf.shape[1], 1), Bf, ok)
 
 
+#: where along its room on a tab a template number is tried (share of the room): the middle, the ends
+_NUMBER_SPOTS = np.array([0.5, 0.0, 1.0, 0.25, 0.75])
+
+
+def tab_number_options(texts: list[str], polys: np.ndarray, refs: np.ndarray, keys: np.ndarray,
+                       cfg: LabelsProfile) -> Options:
+    """Options of template numbers on tabs `polys` (t, 4, 2) (convex, first two points on the seam):
+    text along the seam, in the middle of the room the tab leaves, else at its ends or a quarter
+    of the way in (beside the seam id there), sizes from the label size down. `refs` : template
+    indices."""
+    t = len(texts)
+    if t == 0:
+        return _empty()
+    room = _tab_room(texts, polys, cfg)
+    with np.errstate(invalid="ignore"):                                # no room: lo, hi infinite
+        X = room.lo[..., None] + _NUMBER_SPOTS * (room.hi - room.lo)[..., None]   # (t, S, F, P)
+    exists = room.exists[..., None] & np.isfinite(X)
+    X = np.where(exists, X, 0.0)
+    # spots first, then heights: (t, S, P, F) flattened to (t, S, P*F)
+    X = X.transpose(0, 1, 3, 2).reshape(t, len(room.sizes), -1)
+    exists = exists.transpose(0, 1, 3, 2).reshape(X.shape)
+    room = _TabRoom(room.sizes, room.ang, room.off, room.a, room.u, room.nrm, room.length,
+                    np.tile(room.y, (1, 1, len(_NUMBER_SPOTS))), room.lo, room.hi, room.exists)
+    Cf, Sf, Bf, ok = _tab_pick(room, X, exists, polys, cfg)
+    return Options(list(texts), ["template"] * t, np.full(t, -1, np.int64), np.asarray(refs, np.int64),
+                   np.full(t, -1), np.asarray(keys, np.int64), np.full(t, -10), Cf[..., 0], Cf[..., 1], Sf,
+                   np.repeat(room.ang[:, None], Cf.shape[1], 1), Bf, ok)
+
+
 #: how far along its room a vertex label on a tab may sit from the end at its vertex (share of the room)
 _TAB_ENDS = np.array([0.0, 0.25])
 

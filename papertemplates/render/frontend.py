@@ -68,6 +68,7 @@ HINGE_LEGEND = (TAB_HINGE, "tab fold: fold the tab under, never cut")
 #: entries shown when the sheet has such labels or marks (samples drawn as text, never cut)
 VERTEX_LEGEND = ("sample-vertex", "corner number (hex): equal numbers meet")
 EDGE_LEGEND = ("sample-edge", "blue number: seam id, glue to the same id")
+TEMPLATE_LEGEND = ("sample-template", "green number: template, glue in this order")
 AMBIGUOUS_LEGEND = ("sample-ambiguous", "underline marks the bottom (6 / 9)")
 MARKS_LEGEND = ("sample-marks", "cutter marks: keep clean, square at top left")
 
@@ -136,6 +137,8 @@ def draw_sheet(sheet: FabSheet, backend: ImageBackend, style: RenderStyle, heade
             legend.append(VERTEX_LEGEND)
         if any(lab.role == "edge" for lab in sheet.labels):
             legend.append(EDGE_LEGEND)
+        if any(lab.role == "template" for lab in sheet.labels):
+            legend.append(TEMPLATE_LEGEND)
         if any(lab.ambiguous for lab in sheet.labels):
             legend.append(AMBIGUOUS_LEGEND)
         if sheet.registration is not None:
@@ -263,7 +266,7 @@ def _underline(backend: Backend, style: RenderStyle, lab: Label, halo: float) ->
     width = max(0.08 * lab.size, 0.12)
     if halo > 0:
         backend.polyline(pts, False, LINE, LineStyle(width=width + 2 * halo, rgb=style.halo_color(lab.role)))
-    backend.polyline(pts, False, LINE, LineStyle(width=width, rgb=style.text_rgb))
+    backend.polyline(pts, False, LINE, LineStyle(width=width, rgb=style.text_color(lab.role)))
 
 
 def _place(local: np.ndarray, x: float, y: float, angle: float) -> np.ndarray:
@@ -534,8 +537,9 @@ def _sample(backend, style, role, x, yc, k):
             h = t if dx != SCALE_BAR / 2 else t * 0.6
             backend.polyline(np.array([[x + dx, yc - h], [x + dx, yc + h]]), False, LINE, ruler)
         return
-    if role == "sample-vertex":
-        backend.text("1A", x + SAMPLE * k / 2, yc, LEGEND_CAP * k, 0.0, "vertex")
+    if role in ("sample-vertex", "sample-template"):
+        text, kind = ("1A", "vertex") if role == "sample-vertex" else ("12", "template")
+        backend.text(text, x + SAMPLE * k / 2, yc, LEGEND_CAP * k, 0.0, kind)
         return
     if role in ("sample-edge", "sample-ambiguous"):
         text = "7" if role == "sample-edge" else "6"
