@@ -714,10 +714,15 @@ def _sheets(mm: Mesh, profile: Profile, tabbed: TabbedTemplates, outlines, place
         strokes: list[Stroke] = []
         fills: list[Fill] = []
         fab_templates = []
+        inner_cuts: dict[int, list[np.ndarray]] = {}            # each template's slits and holes
         for i in members:
             pl, o = placements[i], outlines[i]
             for path, closed in o.cuts:
-                strokes.append(Stroke(_transform(path, pl.rotation, pl.offset), closed, drawing.CUT))
+                placed_path = _transform(path, pl.rotation, pl.offset)
+                strokes.append(Stroke(placed_path, closed, drawing.CUT))
+                if path is not o.outer:
+                    inner_cuts.setdefault(i, []).append(np.vstack([placed_path, placed_path[:1]]) if closed
+                                                        else placed_path)
             att = tuple((b, tuple(sorted(seams))) for b, seams in sorted(attaches[i].items()))
             fab_templates.append(FabTemplate(i, local[i].faces.copy(), placed_pts[local[i].faces],
                                              _transform(o.outer, pl.rotation, pl.offset), att))
@@ -734,8 +739,9 @@ def _sheets(mm: Mesh, profile: Profile, tabbed: TabbedTemplates, outlines, place
         labels = _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_placed, tab_on_side,
                                dropped)
         if profile.labels.template:
-            labels.extend(_numbers_off_faces(members, local, tab_on_side, tab_placed, fab_templates, strokes,
-                                             labels, profile.labels, dropped))
+            pieces = {t.index: (t.outline, inner_cuts.get(t.index, []), t.points) for t in fab_templates}
+            labels.extend(_numbers_off_faces(members, local, tab_on_side, tab_placed, pieces, labels,
+                                             profile.labels, dropped))
         reg = origin = None
         if profile.registration.marks:
             m_strokes, m_fills, reg = registration_marks(W, H, profile.registration)
@@ -858,121 +864,140 @@ def _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_plac
     return labels
 
 
-def _numbers_off_faces(members: list[int], local, tab_on_side, tab_placed, fab_templates, strokes, labels,
+def _numbers_off_faces(members: list[int], local, tab_on_side, tab_placed, pieces: dict, labels: list[Label],
                        cfg, dropped: dict[str, list]) -> list[Label]:
     """Template numbers of this sheet's templates that no face holds (in ``dropped["template"]``),
     placed where else the piece has room: on one of its tabs, else anywhere on the piece across its
     folds (never across a cut). A person needs the number to find the piece the build order names,
     before gluing, so the tabs and the folds are fair places for it. Removes the templates it
-    numbers from ``dropped["template"]``; returns the labels."""
+    numbers from ``dropped["template"]``; returns the labels.
+
+    pieces : template -> (outline (k, 2) mm on the sheet, its other cut paths (m, 2): slits, holes,
+      its faces' corners (f, 3, 2) mm on the sheet)"""
     missing = sorted(set(members) & set(dropped["template"]))
     if not missing:
         return []
     gap = 0.5 * cfg.margin
-    out, rest = _tab_template_numbers(missing, local, tab_on_side, tab_placed, labels, cfg, gap)
-    outline = {t.index: t.outline for t in fab_templates}
-    # every cut on the sheet, closed paths closed: a number may cross folds, never a cut
-    cuts = [np.vstack([s.points, s.points[:1]]) if s.closed else s.points for s in strokes if s.role == drawing.CUT]
-    for i in rest:
-        lab = _piece_number(i, outline[i], cuts, labels + out, cfg, gap)
+    taken = _Boxes(np.array([label_box(lab) for lab in labels]).reshape(-1, 4, 2))
+    out = _tab_template_numbers(missing, local, tab_on_side, tab_placed, taken, cfg, gap)
+    for i in sorted(set(missing) - {lab.ref for lab in out}):
+        outline, cuts, corners = pieces[i]
+        lab = _piece_number(i, outline, cuts, corners, taken, cfg, gap)
         if lab is not None:
             out.append(lab)
+            taken.add(label_box(lab))
     numbered = {lab.ref for lab in out}
     dropped["template"][:] = [t for t in dropped["template"] if t not in numbered]
     return out
 
 
-#: mm between the spots tried for a template number across a piece's folds
-_NUMBER_GRID = 0.5
+class _Boxes:
+    """Label boxes placed on a sheet, (n, 4, 2) mm, with their extents for a quick look-up."""
+
+    def __init__(self, boxes: np.ndarray):
+        self.boxes, self.lo, self.hi = boxes, boxes.min(axis=1), boxes.max(axis=1)
+
+    def clear(self, box: np.ndarray, gap: float) -> bool:
+        """Whether `box` (4, 2) keeps `gap` from every box here."""
+        near = np.all((self.lo <= box.max(0) + gap) & (self.hi >= box.min(0) - gap), axis=1)
+        return not near.any() or bool(boxes_apart(box[None], self.boxes[near], gap).all())
+
+    def add(self, box: np.ndarray) -> None:
+        self.boxes = np.concatenate([self.boxes, box[None]])
+        self.lo, self.hi = np.concatenate([self.lo, box.min(0)[None]]), np.concatenate([self.hi, box.max(0)[None]])
 
 
-def _piece_number(i: int, outline: np.ndarray, cuts: list[np.ndarray], labels: list[Label], cfg, gap: float
-                  ) -> Label | None:
-    """Template `i`'s number anywhere on its piece (outline (k, 2) mm on the sheet), the margin
-    clear of every cut (the outline, slits) and `gap` clear of `labels`: upright, as large as
-    ``labels.template_size`` allows down to ``labels.min_size``, at the spot farthest from the cuts
-    first. None when the piece has no such room."""
+def _piece_number(i: int, outline: np.ndarray, cuts: list[np.ndarray], corners: np.ndarray, taken: _Boxes, cfg,
+                  gap: float) -> Label | None:
+    """Template `i`'s number anywhere on its piece (outline (k, 2) mm on the sheet; `cuts` its
+    slits and holes; `corners` (f, 3, 2) its faces' corners), the margin clear of every cut and
+    `gap` clear of the `taken` labels: upright, as large as ``labels.template_size`` allows down to
+    ``labels.min_size``, centred where the piece is roomiest first. The spots tried are its faces'
+    corners (where faces fan around a vertex the piece is widest), their centres, the middles of
+    their sides, half way from each corner to the centre, and a coarse grid over the piece (its
+    tabs are part of it). None when the piece has no such room."""
     import shapely
 
-    lo, hi = outline.min(axis=0), outline.max(axis=0)
-    near = [c for c in cuts if np.all(c.max(axis=0) >= lo - 1e-9) and np.all(c.min(axis=0) <= hi + 1e-9)]
-    room = shapely.Polygon(outline).buffer(-cfg.margin)
-    if near:
-        room = room.difference(shapely.union_all([shapely.LineString(c) for c in near if len(c) > 1])
-                               .buffer(cfg.margin))
-    if room.is_empty:
+    piece = shapely.Polygon(outline)
+    lines = shapely.multilinestrings([np.vstack([outline, outline[:1]])] + [c for c in cuts if len(c) > 1])
+    shapely.prepare(piece)
+    centre = corners.mean(axis=1, keepdims=True)                                 # (f, 1, 2)
+    cand = np.concatenate([corners.reshape(-1, 2), centre[:, 0],
+                           0.5 * (corners + np.roll(corners, -1, axis=1)).reshape(-1, 2),
+                           0.5 * (corners + centre).reshape(-1, 2), _grid_over(outline, _NUMBER_GRID)])
+    grid = shapely.points(cand)
+    shapely.prepare(lines)
+    # on the piece and half the smallest number's height and the margin from every cut
+    keep = shapely.contains(piece, grid)
+    keep[keep] = ~shapely.dwithin(lines, grid[keep], cfg.margin + 0.5 * cfg.min_size)
+    if not keep.any():
         return None
-    gx, gy = np.meshgrid(np.arange(lo[0], hi[0], _NUMBER_GRID), np.arange(lo[1], hi[1], _NUMBER_GRID))
-    pts = shapely.points(gx.ravel(), gy.ravel())
-    inside = shapely.contains(room, pts)
-    if not inside.any():
-        return None
-    pts = pts[inside]
-    depth = shapely.distance(room.boundary, pts)
-    spots = shapely.get_coordinates(pts[np.argsort(-depth, kind="stable")])          # (m, 2) deepest first
-    placed = np.array([label_box(lab) for lab in labels]).reshape(-1, 4, 2)
+    depth = shapely.distance(lines, grid[keep])
+    order = np.argsort(-depth, kind="stable")
+    spots, depth = cand[keep][order], depth[order]                                 # (m, 2) deepest first
     text, amb = str(i + 1), reads_upside_down(str(i + 1))
     top = max(cfg.template_size, cfg.size)
     for size in np.unique(np.round(np.linspace(top, min(cfg.min_size, top), 7), 6))[::-1]:
-        w = text_width(text, size)
-        boxes = box_corners(spots[:, 0], spots[:, 1], w, size, 0.0, amb)            # (m, 4, 2)
-        fits = shapely.contains(room, shapely.polygons(boxes))
-        for j in np.nonzero(fits)[0]:
-            box = boxes[j]
-            near_l = np.all((placed.min(1) <= box.max(0) + gap) & (placed.max(1) >= box.min(0) - gap), axis=1)
-            if not near_l.any() or boxes_apart(box[None], placed[near_l], gap).all():
+        # the deepest spots that are deep enough for this size (a few dozen say where it fits)
+        deep = min(int(np.searchsorted(-depth, -(cfg.margin + 0.5 * size), side="right")), _NUMBER_TRIES)
+        if not deep:
+            continue
+        boxes = box_corners(spots[:deep, 0], spots[:deep, 1], text_width(text, size), size, 0.0, amb)  # (m, 4, 2)
+        polys = shapely.polygons(boxes)
+        ok = shapely.contains(piece, polys) & ~shapely.dwithin(lines, polys, cfg.margin - 1e-9)
+        for j in np.nonzero(ok)[0]:
+            if taken.clear(boxes[j], gap):
                 return Label(text=text, x=float(spots[j, 0]), y=float(spots[j, 1]), size=float(size), angle=0.0,
                              role="template", anchor="middle", ambiguous=amb, face=-1, ref=i)
     return None
 
 
-def _tab_template_numbers(missing: list[int], local, tab_on_side, tab_placed, labels: list[Label], cfg,
-                          gap: float) -> tuple[list[Label], list[int]]:
+#: spots of a coarse grid over a piece also tried for its number (its tabs' room is part of the piece)
+_NUMBER_GRID = 100
+#: at most this many spots, the deepest, are tried at each size
+_NUMBER_TRIES = 10**6
+
+
+def _grid_over(points: np.ndarray, n: int) -> np.ndarray:
+    """About `n` points (m, 2) of a square grid over the box of `points` (k, 2), cell centres."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    step = max(float(np.sqrt(np.prod(hi - lo) / n)), 1e-3)
+    gx, gy = np.meshgrid(np.arange(lo[0], hi[0], step) + step / 2, np.arange(lo[1], hi[1], step) + step / 2)
+    return np.stack([gx.ravel(), gy.ravel()], axis=1)
+
+
+def _tab_template_numbers(missing: list[int], local, tab_on_side, tab_placed, taken: _Boxes, cfg,
+                          gap: float) -> list[Label]:
     """Template numbers that no face of their template holds, on one of the template's tabs
-    instead (text along the seam, the largest tab first, clear by `gap` of every label already
-    there). The tab is part of the piece until it is glued, which is when the number is read.
-    Returns the labels and the templates (of `missing`) that still have no number."""
-    if not missing:
-        return [], []
+    instead (text along the seam, the longest tab first, clear by `gap` of the `taken` labels,
+    which it extends). The tab is part of the piece until it is glued, which is when the number
+    is read. Returns the labels placed."""
     template_of = {int(f): i for i in missing for f in local[i].faces}
     tabs_of: dict[int, list[int]] = {}
     for (f, _), t in tab_on_side.items():
         i = template_of.get(int(f))
         if i is not None:
             tabs_of.setdefault(i, []).append(int(t))
-    placed = np.array([label_box(lab) for lab in labels]).reshape(-1, 4, 2)      # (n, 4, 2) mm
-    lo, hi = placed.min(axis=1), placed.max(axis=1)
+    rows = [(i, t) for i in missing
+            for t in sorted(tabs_of.get(i, []), key=lambda t: -tab_size(tab_placed[t].polygon)[0])]
+    if not rows:
+        return []
+    ts = np.array([t for _, t in rows])
+    cands = tab_number_options([str(i + 1) for i, _ in rows],
+                               np.array([tab_placed[t].polygon for t in ts]).reshape(-1, 4, 2),
+                               np.array([i for i, _ in rows]), -1 - ts, cfg)
     out: list[Label] = []
-    nowhere: list[int] = []
-    for i in missing:
-        ts = sorted(tabs_of.get(i, []), key=lambda t: -tab_size(tab_placed[t].polygon)[0])   # longest first
-        got = None
-        if ts:
-            polys = np.array([tab_placed[t].polygon for t in ts]).reshape(-1, 4, 2)
-            cands = tab_number_options([str(i + 1)] * len(ts), polys, np.full(len(ts), i), -1 - np.array(ts), cfg)
-            got = _first_clear(cands, placed, lo, hi, gap)
-        if got is None:
-            nowhere.append(i)
+    done: set[int] = set()
+    for r, (i, _) in enumerate(rows):
+        if i in done:
             continue
-        lab = labels_of(cands.take([got[0]]), np.array([got[1]]))[0]
-        out.append(lab)
-        box = label_box(lab)[None]
-        placed = np.concatenate([placed, box])
-        lo, hi = np.concatenate([lo, box.min(1)]), np.concatenate([hi, box.max(1)])
-    return out, nowhere
-
-
-def _first_clear(cands: Options, placed: np.ndarray, lo: np.ndarray, hi: np.ndarray, gap: float
-                 ) -> tuple[int, int] | None:
-    """The first option (row, column) of `cands` whose box keeps `gap` from every box in `placed`
-    (n, 4, 2) (lo, hi : (n, 2) their corners' extremes), or None."""
-    for r in range(len(cands)):
         for j in np.nonzero(cands.ok[r])[0]:
-            box = cands.boxes[r, j]
-            near = np.all((lo <= box.max(0) + gap) & (hi >= box.min(0) - gap), axis=1)
-            if not near.any() or boxes_apart(box[None], placed[near], gap).all():
-                return r, int(j)
-    return None
+            if taken.clear(cands.boxes[r, j], gap):
+                out.append(labels_of(cands.take([r]), np.array([j]))[0])
+                taken.add(cands.boxes[r, j])
+                done.add(i)
+                break
+    return out
 
 
 def _tab_corner_labels(opts: Options, pick: np.ndarray, point: np.ndarray, tri: np.ndarray, tab_on_side,
