@@ -21,7 +21,7 @@ from ..unfold import UnfoldOptions, unfold
 from ..unfold.grow import check_faces_fit
 from ..unfold.metrics import compute_metrics
 from ..unfold.net import Net, Sheet, Template
-from .labels import (Options, box_corners, choose_picks, edge_options, label_box, labels_of, paper_points,
+from .labels import (Options, box_corners, box_offsets, choose_picks, edge_options, label_box, labels_of, paper_points,
                      place_on_tabs, place_template_numbers, reads_upside_down, share_points, tab_corner_options,
                      tab_number_options, tab_options, template_options, text_width, vertex_options)
 from .model import (FabSheet, FabStats, FabTemplate, Fabrication, Fill, Label, LabelReport, LabelShare, Paper,
@@ -31,7 +31,7 @@ from .refine import Join, build_order, leaf_moves, merge_small, slit_moves, spli
 from .registration import registration_marks, sheet_origin
 from .scale import model_scale, scaled_mesh
 from .seams import EdgeRoles, edge_roles
-from .tabs import PULL_BACK, STEEP_SIDES, place_all_tabs, tab_size
+from .tabs import PULL_BACK, STEEP_SIDES, place_all_tabs, room_for_ids, tab_size
 
 
 @dataclass(frozen=True, eq=False)
@@ -269,6 +269,7 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
     eps = tol.length("overlap", max(profile.paper.width, profile.paper.height))
     net, judged = _unfold(mm, sheet, profile, notes, progress, eps, tol)
     tabbed = _tabbed_templates(mm, net, sheet, profile, eps, tol, notes, judged)
+    tabbed = _tabs_for_ids(mm, tabbed, profile, eps)
     outlines = _outlines(tabbed.templates, tabbed.tabs_of(), tabbed.roles, tabbed.ft, tabbed.fp, mm)
     notes.extend(_too_small_notes(outlines))
     placements = _placements(outlines, profile)
@@ -359,6 +360,27 @@ class TabbedTemplates:
         for t in self.tabs:
             out[t.template].append(t)
         return out
+
+
+def _tabs_for_ids(mm: Mesh, tabbed: TabbedTemplates, profile: Profile, eps: float) -> TabbedTemplates:
+    """Tabs too small for their seam id reshaped where a tab that holds it fits
+    (:func:`~papertemplates.fabricate.tabs.room_for_ids`), when seam ids are printed."""
+    cfg = profile.labels
+    if not (cfg.edge and profile.tabs.enabled and tabbed.tabs):
+        return tabbed
+
+    def holds(seams: np.ndarray, polys: np.ndarray) -> np.ndarray:
+        return tab_options([str(s) for s in seams], polys.reshape(-1, 4, 2), seams, -1 - np.arange(len(seams)),
+                           cfg).fits()
+
+    def id_box(seam: int) -> tuple[float, float]:
+        text = str(seam)
+        off = box_offsets(text_width(text, cfg.min_size), cfg.min_size, 0.0, reads_upside_down(text))
+        return float(np.ptp(off[:, 0])), float(np.ptp(off[:, 1]))
+
+    tabs, _ = room_for_ids(mm, tabbed.roles, tabbed.ft, tabbed.fp, profile.tabs, eps, list(tabbed.tabs), id_box,
+                           cfg.margin, holds)
+    return replace(tabbed, tabs=tuple(tabs))
 
 
 def _tab_net(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance
@@ -919,7 +941,7 @@ def _piece_number(i: int, outline: np.ndarray, cuts: list[np.ndarray], corners: 
     import shapely
 
     piece = shapely.Polygon(outline)
-    lines = shapely.multilinestrings([np.vstack([outline, outline[:1]])] + [c for c in cuts if len(c) > 1])
+    lines = shapely.MultiLineString([np.vstack([outline, outline[:1]])] + [c for c in cuts if len(c) > 1])
     shapely.prepare(piece)
     centre = corners.mean(axis=1, keepdims=True)                                 # (f, 1, 2)
     cand = np.concatenate([corners.reshape(-1, 2), centre[:, 0],

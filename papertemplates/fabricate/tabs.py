@@ -244,16 +244,21 @@ def _under_partner_first(tries, under: list, length: float):
     (plain floats: faster here than numpy scalars)."""
     later = []
     for q, shape in tries:
-        w, s0, s1, r0, r1 = shape
-        sa, ca, sb, cb = under[q]
-        x0, x1 = s0 + r0, length - s1 - r1                 # the tab's top corners along the seam
-        inside = (sa * x0 - ca * w >= -1e-9 and sb * (length - x0) - cb * w >= -1e-9
-                  and sa * x1 - ca * w >= -1e-9 and sb * (length - x1) - cb * w >= -1e-9)
-        if inside:
+        if _under_partner(shape, under[q], length):
             yield q, shape
         else:
             later.append((q, shape))
     yield from later
+
+
+def _under_partner(shape: tuple, under_q: tuple, length: float) -> bool:
+    """Whether a tab `shape` on a seam side of `length`, folded under the partner face (its corner
+    angles `under_q`, a row of :func:`_partner_corners`), stays inside it."""
+    w, s0, s1, r0, r1 = shape
+    sa, ca, sb, cb = under_q
+    x0, x1 = s0 + r0, length - s1 - r1                 # the tab's top corners along the seam
+    return (sa * x0 - ca * w >= -1e-9 and sb * (length - x0) - cb * w >= -1e-9
+            and sa * x1 - ca * w >= -1e-9 and sb * (length - x1) - cb * w >= -1e-9)
 
 
 def place_tabs(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
@@ -563,6 +568,52 @@ def free_tabless(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
     return sorted(room.live(), key=lambda t: t.seam), [s for s in tabless if s not in freed]
 
 
+def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
+                 tabs: TabsProfile, eps: float, placed: list[LocalTab], id_box, margin: float, holds
+                 ) -> tuple[list[LocalTab], int]:
+    """Tabs too small for their seam id reshaped to one that holds it, where one fits.
+
+    The seam id on the tab is what tells the person where the tab goes; a short seam's tab at
+    the profile's angle is often too low or too narrow at the top for the id (2 mm at a 0.4 mm
+    margin needs 2.8 mm of height along most of the seam), and the id then goes into the face
+    on the tab's side, crowding its corner labels. Each such tab is replaced by the biggest
+    listed tab of its seam (either side: steeper sides, pulled back, narrower) that holds the id,
+    stays under its partner face when folded and meets no face and no other tab. Tabs are never
+    removed, so no seam loses its tab.
+
+    id_box : callable(seam) -> (width, height) mm of its id's box at the smallest label size
+    margin : mm the box keeps from the tab's sides
+    holds : callable(seams (n,) int64, polygons (n, 4, 2) float64 mm) -> (n,) bool, whether a tab
+      holds its seam's id (the label placer's own test; the box test above only picks candidates)
+    Returns (tabs sorted by seam, how many were reshaped).
+    """
+    if not tabs.enabled or not placed:
+        return placed, 0
+    ok = holds(np.array([t.seam for t in placed], np.int64), np.array([t.polygon for t in placed]))
+    todo = [t for t, o in zip(placed, ok) if not o]
+    if not todo:
+        return placed, 0
+    where = _templates_of(roles, face_template, [t.seam for t in todo])
+    room = _Room(mesh, roles, face_template, face_points, tabs, eps, placed, where)
+    slot = {id(t): k for k, t in room.tab_at.items()}
+    under = _partner_corners(mesh, roles).tolist()
+    done = sum(room.hold_id(slot[id(t)], id_box(t.seam), margin, holds, under) for t in todo)
+    return sorted(room.live(), key=lambda t: t.seam), done
+
+
+def _box_fits(shape: tuple, length: float, box: tuple[float, float], margin: float) -> bool:
+    """Whether a box (width, height) along the seam fits in a tab `shape` on a seam of `length`,
+    `margin` from every side, resting `margin` above the seam (where the tab is widest)."""
+    w, s0, s1, r0, r1 = shape
+    bw, bh = box
+    top = margin + bh
+    if w < top + margin:
+        return False
+    c0, c1 = r0 / w, r1 / w                      # run per unit of height of each side
+    inset = s0 + s1 + top * (c0 + c1) + margin * (math.hypot(1.0, c0) + math.hypot(1.0, c1))
+    return length - inset >= bw
+
+
 class _Room:
     """Faces and tabs in one grid where tabs can be taken out again (see :func:`free_tabless`)."""
 
@@ -664,6 +715,29 @@ class _Room:
                 self._put(m)
             self._put(self._tab(seam, q, poly))
             return True
+        return False
+
+    def hold_id(self, k: int, box: tuple[float, float], margin: float, holds, under: list) -> bool:
+        """Replace the tab in grid slot `k` by the biggest listed tab of its seam whose box test
+        (:func:`_box_fits`) passes, that stays under its partner face when folded (`under`: the
+        rows of :func:`_partner_corners`), hits nothing and `holds` its id (see
+        :func:`room_for_ids`); whether it was replaced."""
+        old = self.tab_at[k]
+        sides = self.sides.get(old.seam, [])
+        if not sides:
+            return False
+        length = float(self.length[sides[0]])
+        for q, shape in _tries(length, sides, self.tabs):
+            if not _box_fits(shape, length, box, margin) or not _under_partner(shape, under[q], length):
+                continue
+            poly = _trapezoid_list(self.a[q], self.b[q], self.d[q], self.nrm[q], shape)
+            pbox = _box(poly)
+            f = self.sf[q]
+            if next(self._hits(poly, pbox, self.ft_l[f], f, {k}), None) is None and \
+                    holds(np.array([old.seam]), np.array([poly]))[0]:
+                self.dead.add(k)
+                self._put(self._tab(old.seam, q, poly))
+                return True
         return False
 
     def _gap_shapes(self, seam: int, tabs_too: bool, skip=frozenset(), extra=()):
