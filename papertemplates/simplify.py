@@ -996,6 +996,8 @@ TURN_COS = 0.5
 _MOVE_DIRECTIONS = 8
 _MOVE_STEPS = np.array([0.08, 0.16, 0.3])
 MOVE_GAIN = 1.02
+#: shares of the way to the centre of its faces a smoothing step (:meth:`_Collapser.smooth`) tries
+SMOOTH_STEPS = np.array([0.5, 0.25])
 
 
 def _grid_bary(n: int) -> np.ndarray:
@@ -1071,6 +1073,7 @@ class BoundedCollapse:
     mesh : the result (the input's topology)
     start_faces : faces of the mesh it started from
     collapses, flips, moves : edges collapsed and flipped, vertices moved
+    smooths : vertices moved by the smoothing passes (:meth:`_Collapser.smooth`)
     share : share of the corner labels `kept` says the result's faces place
     bound : the largest distance allowed (mesh units)
     tracked : the largest distance of the original's pieces from the result at the end (mesh
@@ -1089,6 +1092,7 @@ class BoundedCollapse:
     tracked: float
     cpu_seconds: float = 0.0
     gave_up: bool = False
+    smooths: int = 0
 
 
 class _Collapser:
@@ -1113,7 +1117,7 @@ class _Collapser:
         self.fine = _grid_bary(_FINE_GRID)
         self.coarse = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0], [1 / 3, 1 / 3, 1 / 3]])
         self._assign()
-        self.collapses = self.flips = self.moves = 0
+        self.collapses = self.flips = self.moves = self.smooths = 0
         self.dirty = np.ones(len(self.f), bool)            # faces changed since their labels were judged
         self.refused = np.zeros(len(self.f), bool)         # faces all of whose changes were refused
 
@@ -1356,6 +1360,53 @@ class _Collapser:
             return True
         return False
 
+    def smooth(self, x: int) -> bool:
+        """Move vertex `x` part of the way (:data:`SMOOTH_STEPS`) towards the area-weighted centre of
+        its faces over the surface, its height over the original kept (a step of :func:`relax`), when
+        the smallest incircle of its faces does not shrink and the bound holds (checked as every
+        change is: the original's pieces and the new faces' grids); False when no step does."""
+        if self.locked[x]:
+            return False
+        ring = sorted(self.faces_of[x])
+        rows = self.f[ring]
+        tri = self.v[rows]
+        area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+        if area.sum() <= 0:
+            return False
+        normal = _unit_normals(tri).sum(axis=0)
+        ln = float(np.linalg.norm(normal))
+        if ln == 0:
+            return False
+        normal /= ln
+        go = (area[:, None] * tri.mean(axis=1)).sum(axis=0) / area.sum() - self.v[x]
+        go -= (go @ normal) * normal
+        if float(np.linalg.norm(go)) <= 1e-12:
+            return False
+        cand = self.v[x] + SMOOTH_STEPS[:, None] * go
+        near, _ = _nearest_on(self.ref, np.r_[self.v[x:x + 1], cand], k=4)
+        height = float((self.v[x] - near[0]) @ normal)
+        cand = near[1:] + height * normal
+        trial = np.broadcast_to(tri, (len(cand), *tri.shape)).copy()
+        trial[:, rows == x] = cand[:, None, :]
+        here = float(_inradius(tri).min())
+        gain = _inradius(trial.reshape(-1, 3, 3)).reshape(len(cand), len(ring)).min(axis=1)
+        old_n = _unit_normals(tri)
+        for i in range(len(cand)):
+            if gain[i] < here:
+                continue
+            t = trial[i]
+            if not self._admissible(t, old_n, float(_min_angles(tri).min())):
+                continue
+            got = self._reassign(ring, ring, t)
+            if got is None:
+                continue
+            self.v[x] = cand[i]
+            self._commit_members(ring, got)
+            self.dirty[ring] = True
+            self.smooths += 1
+            return True
+        return False
+
     def mesh(self, name: str) -> tuple[Mesh, np.ndarray]:
         """The current mesh (compacted) and the id (k,) of each of its faces here."""
         ids = np.nonzero(self.alive)[0]
@@ -1392,7 +1443,8 @@ def _inradius(tri: np.ndarray) -> np.ndarray:
 
 
 def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, target: float,
-                     rounds: int = 60, moves: bool = True, give_up: float | None = None) -> BoundedCollapse:
+                     rounds: int = 60, moves: bool = True, give_up: float | None = None,
+                     smooth: int = 0, pinned: np.ndarray | None = None) -> BoundedCollapse:
     """`start` with edges collapsed and flipped where its faces lack room for their corner labels,
     each change accepted only while the shape stays within `bound` (mesh units) of the original.
 
@@ -1413,13 +1465,40 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
     vertex at the quadric's optimum, an end or the middle, whichever of the two cheapest keeps the
     bound), else its longest side is flipped when that makes the pair rounder. A face next to one
     changed this round waits for the next (its labels are judged again first).
+
+    smooth : when the changes stop short of `target`, up to this many times every vertex is moved
+      towards the centre of its faces where that keeps the bound and shrinks none of their
+      incircles (:meth:`_Collapser.smooth`), then the changes are tried again
+    pinned : (p,) int vertices of `start` that stay where they are (as an open rim's do)
     """
     import time
 
     t0 = time.process_time()
     col = _Collapser(start.vertices, start.faces, reference, bound)
+    if pinned is not None:
+        col.locked[np.asarray(pinned, np.int64)] = True
     k = np.zeros(len(col.f), np.int64)
     share, gave_up = 0.0, False
+    for phase in range(1 + smooth):
+        share, gave_up = _collapse_rounds(col, k, kept, target, rounds, moves, give_up)
+        if share >= target or phase == smooth:
+            break
+        # faces grown rounder elsewhere may let refused changes through: all are tried again
+        if not _smooth_pass(col):
+            break
+        col.refused[:] = False
+    mesh, _ = col.mesh(start.name)
+    tracked = float(col.dist.max()) if len(col.dist) else 0.0
+    return BoundedCollapse(mesh, start.n_faces, col.collapses, col.flips, col.moves, share, bound, tracked,
+                           time.process_time() - t0, gave_up, col.smooths)
+
+
+def _collapse_rounds(col: _Collapser, k: np.ndarray, kept, target: float, rounds: int, moves: bool,
+                     give_up: float | None) -> tuple[float, bool]:
+    """Rounds of changes (:func:`_round`) until `target`, `give_up` or no change is admissible:
+    the share of corner labels placed then, and whether it gave up. `k` (faces,) the corners each
+    face places, kept up to date."""
+    share = 0.0
     for _ in range(rounds):
         judge = np.nonzero(col.dirty & col.alive)[0]
         if len(judge):
@@ -1431,16 +1510,18 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
             break
         stuck = float((3 - k[live][col.refused[live]]).sum()) / (3 * len(live))
         if give_up is not None and stuck > 1.0 - give_up:
-            gave_up = True
-            break
+            return share, True
         lacking = live[k[live] < 3]
         order = lacking[np.argsort(_inradius(col.v[col.f[lacking]]), kind="stable")]
         if not _round(col, order, moves):
             break
-    mesh, _ = col.mesh(start.name)
-    tracked = float(col.dist.max()) if len(col.dist) else 0.0
-    return BoundedCollapse(mesh, start.n_faces, col.collapses, col.flips, col.moves, share, bound, tracked,
-                           time.process_time() - t0, gave_up)
+    return share, False
+
+
+def _smooth_pass(col: _Collapser) -> int:
+    """Every vertex of the mesh smoothed once (:meth:`_Collapser.smooth`): the moves made."""
+    live = np.unique(col.f[col.alive])
+    return sum(col.smooth(x) for x in live.tolist())
 
 
 def _round(col: _Collapser, order: np.ndarray, moves: bool = True) -> int:

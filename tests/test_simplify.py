@@ -534,7 +534,14 @@ def test_auto_second_rule_takes_the_fewest_within_the_aim_else_the_nearest():
 def test_auto_on_the_dinosaur_keeps_its_foot():
     """dino-mc5492 at 200 mm: the first rule alone (98 % of the corner labels as decimated) gave 102
     faces and the foot cut short (11.5 % of the height off); the second rule takes a relaxed count
-    whose faces still hold 98 % (measured: 156-160 faces, 4.6 %). Closed, no face turned."""
+    whose faces still hold 98 % (measured: 156-160 faces, 4.6 %). Closed, no face turned.
+
+    The third rule (the collapse within 1 %, smoothed, its extremes pinned) was tried and not taken:
+    too few of its corners have room of their own (measured 76 %, BOUNDED_SHARE asks 90 %) or at a
+    vertex one of whose corners has (measured 93.2 %, BOUNDED_POINT_SHARE asks 95 %); the note gives
+    both numbers, so the choice between shape and labels is the reader's."""
+    from papertemplates.fabricate.faces import BOUNDED_POINT_SHARE
+
     prof = load_profile("a4-print", ["model.height=200mm", "model.faces=auto"])
     s = auto_prepared("dino-mc5492")
     m = s.mesh
@@ -542,12 +549,25 @@ def test_auto_on_the_dinosaur_keeps_its_foot():
     assert topology(m.faces, len(m.vertices)).closed and _signed_volume(m) > 0
     assert s.percent(s.error.max) <= 5.0 and s.percent(s.error.mean) <= 0.8
     assert _corner_share(m, prof) >= KEPT_SHARE
-    # the third rule was tried and not taken: within 0.9 % its faces hold too few labels (measured:
-    # about 380 faces, 80-85 % of their corners with room beside a seam id); fab's note says so
-    assert s.choice.rule != BOUNDED and s.choice.bounded_faces is not None
-    assert s.choice.bounded_share is not None and s.choice.bounded_share < BOUNDED_SHARE
+    c = s.choice
+    assert c.rule != BOUNDED and c.measure is None and c.bounded_faces is not None
+    assert c.bounded_share is not None and c.bounded_share < BOUNDED_SHARE
+    assert c.bounded_points is not None and c.bounded_share < c.bounded_points < BOUNDED_POINT_SHARE
     note = shape_note(prof, s)
-    assert any(f"{s.choice.bounded_faces} faces" in t and "but only" in t for t in note), note
+    assert any(f"{c.bounded_faces} faces" in t and "but only" in t and "at a vertex with one" in t
+               for t in note), note
+
+
+def test_point_share_counts_a_vertex_once_for_all_its_corners():
+    """Two faces sharing an edge: a label in one corner of a vertex shows it for both faces' corners."""
+    from papertemplates.fabricate.fit import point_share
+
+    faces = np.array([[0, 1, 2], [2, 1, 3]])
+    room = np.array([[True, False, False], [False, False, False]])
+    assert point_share(faces, room) == pytest.approx(1 / 6)          # vertex 0: one corner of six
+    room[0, 1] = True                                                # vertex 1: both its corners
+    assert point_share(faces, room) == pytest.approx(3 / 6)
+    assert point_share(faces, np.zeros((2, 3), bool)) == 0.0
 
 
 # --- model.faces ------------------------------------------------------------------
@@ -582,7 +602,6 @@ def test_auto_picks_a_count_whose_faces_hold_their_labels():
     mm = scaled_mesh(m, model_scale(m, prof.model))
     # the faces, each on its own, place at least KEPT_SHARE of the corner labels (each nearest its
     # own corner) at the smallest size, and most faces hold all three at the label sizes
-    from papertemplates.fabricate.faces import KEPT_SHARE
     corners, _ = labels_kept(mm, replace(prof.labels, size=prof.labels.min_size), seams=CORNERS)
     assert corners.sum() >= KEPT_SHARE * 3 * m.n_faces
     assert faces_fit(mm, prof.labels, seams=CORNERS).mean() >= 0.9

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from papertemplates.config import load_profile
-from papertemplates.fabricate.faces import BOUND_SHARE, _extent, _kept_with_seam
+from papertemplates.fabricate.faces import BOUND_SHARE, BOUNDED_SMOOTH, _extent, _extremes, _kept_with_seam
 from papertemplates.fabricate.fit import CORNERS, corners_kept, labels_kept
 from papertemplates.fabricate.scale import model_scale, scaled_mesh
 from papertemplates.mesh import load_mesh, mesh_from_arrays
@@ -78,7 +78,8 @@ def _label_counter(factor: float, cfg):
 @pytest.fixture(scope="module")
 def dino():
     """dino-mc5492 at 200 mm: holes closed (none), decimated to 1500 faces (0.6 % off), then
-    collapsed within 0.9 % of its height where faces lack label room."""
+    collapsed within BOUND_SHARE (1 %) of its height where faces lack label room, smoothed and its
+    extremes pinned as auto does."""
     original = close_holes(load_mesh(DATA / "dino-mc5492.obj")).mesh
     prof = load_profile("a4-print", ["model.height=200mm"])
     cfg = replace(prof.labels, size=prof.labels.min_size)
@@ -87,7 +88,8 @@ def dino():
     factor = model_scale(start, prof.model, prof.source)
     height, _ = _extent(scaled_mesh(start, factor), prof)
     bound = BOUND_SHARE / 100.0 * height / factor
-    out = bounded_collapse(start, ref, bound, _label_counter(factor, cfg), 0.98)
+    out = bounded_collapse(start, ref, bound, _label_counter(factor, cfg), 0.98, smooth=BOUNDED_SMOOTH,
+                           pinned=_extremes(start))
     return original, start, out, factor, height, cfg
 
 
@@ -130,8 +132,8 @@ def test_bounded_collapse_gives_faces_label_room(dino):
     share = _kept_with_seam(mm.vertices[mm.faces], mm.faces, cfg, len(mm.edges)).sum() / (3 * mm.n_faces)
     before = scaled_mesh(start, factor)
     start_share = corners_kept(before.vertices[before.faces], before.faces, cfg).sum() / (3 * before.n_faces)
-    # measured: 7 % at the start, 64 % after (the dinosaur's toes, tail and crest need small faces
-    # to stay within 0.9 %: this is why auto does not take it for the dinosaur)
+    # measured: 7 % at the start, 64 % after within 0.9 %, about 78 % within 1 % with smoothing (the
+    # dinosaur's toes, tail and crest need small faces to stay within the bound)
     assert start_share < 0.2 and share > 0.6, (start_share, share)
     # the corner-only share agrees with labels_kept on the mesh (the same placer)
     corners, _ = labels_kept(mm, cfg, seams=CORNERS)
@@ -173,3 +175,57 @@ def test_bounded_collapse_leaves_an_open_rim_where_it_is():
     # and within the bound, measured independently
     worst = max(_exact_distances(bowl, out.mesh, 20_000, 3).max(), _exact_distances(out.mesh, bowl, 20_000, 4).max())
     assert worst <= 0.03 + 1e-9, worst
+
+
+def _flat_fan(centre_xy, lift: float = 0.0):
+    """A hexagon of 6 faces around one free vertex at `centre_xy`, raised `lift` off the rim's plane;
+    its rim an open border (locked)."""
+    ang = np.linspace(0.0, 2.0 * np.pi, 6, endpoint=False)
+    rim = np.stack([np.cos(ang), np.sin(ang), np.zeros(6)], axis=1)
+    v = np.vstack([rim, [[centre_xy[0], centre_xy[1], lift]]])
+    f = np.array([[i, (i + 1) % 6, 6] for i in range(6)])
+    return mesh_from_arrays(v, f, name="fan")
+
+
+def _free(mesh):
+    """The vertices (k, 3) off the unit rim."""
+    return mesh.vertices[np.abs(np.linalg.norm(mesh.vertices[:, :2], axis=1) - 1.0) > 1e-9]
+
+
+def _no_labels(tri, ids, edges):
+    """A label counter for which no face places a corner: every face lacks room."""
+    return np.zeros(len(tri), np.int64)
+
+
+def test_smoothing_rounds_faces_within_the_bound():
+    """A free vertex pushed near the rim of a flat hexagon, no label counted, no collapse or move
+    admissible but the smoothing: it moves the vertex towards the centre of its faces. The smallest
+    incircle grows, the surface stays in its plane, the topology stays; without `smooth` nothing moves."""
+    from papertemplates.simplify import _inradius
+
+    fan = _flat_fan((0.6, 0.1))
+    ref = Reference.of(fan, samples=3000)
+    still = bounded_collapse(fan, ref, 0.05, _no_labels, 0.98, moves=False)
+    assert still.smooths == 0 and np.allclose(still.mesh.vertices, fan.vertices)
+    out = bounded_collapse(fan, ref, 0.05, _no_labels, 0.98, moves=False, smooth=3)
+    assert out.smooths > 0 and out.collapses == 0 and out.mesh.n_faces == 6
+    before = _inradius(fan.vertices[fan.faces]).min()
+    after = _inradius(out.mesh.vertices[out.mesh.faces]).min()
+    assert after > 1.5 * before, (before, after)
+    free = _free(out.mesh)
+    assert len(free) == 1 and np.linalg.norm(free[0, :2]) < 0.3 and abs(free[0, 2]) < 1e-9
+    assert topology(out.mesh.faces, len(out.mesh.vertices)) == topology(fan.faces, len(fan.vertices))
+
+
+def test_smoothing_keeps_the_bound_on_a_tent():
+    """The free vertex raised into a tent: moved towards the centre over the tent (its height over
+    it kept), the faces leave the tent's surface, so the bound decides how far; measured by trimesh
+    both ways the result stays within it, at a bound far below the tent's relief and at a looser one."""
+    tent = _flat_fan((0.6, 0.1), lift=0.2)
+    ref = Reference.of(tent, samples=3000)
+    for bound in (0.002, 0.1):
+        out = bounded_collapse(tent, ref, bound, _no_labels, 0.98, moves=False, smooth=3)
+        worst = max(_exact_distances(tent, out.mesh, 5000, 5).max(), _exact_distances(out.mesh, tent, 5000, 6).max())
+        assert worst <= bound + 1e-9, (bound, worst)
+        assert out.mesh.n_faces == 6
+    assert np.linalg.norm(_free(out.mesh)[0, :2] - [0.6, 0.1]) > 0.01      # the looser bound let it move

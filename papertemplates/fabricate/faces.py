@@ -61,9 +61,11 @@ from .fit import (
     CORNERS,
     FIT_LIMIT,
     corner_options,
+    corner_room,
     corners_kept,
     fitting_scale,
     labels_kept,
+    point_share,
     rim_faces,
 )
 from .scale import model_scale, scaled_mesh
@@ -116,10 +118,11 @@ class Progress:
 #: which rule of ``model.faces: auto`` gave the count (:class:`FaceChoice`.rule)
 LABELS, SHAPE, NEAREST, BOUNDED = "labels", "shape", "nearest", "bounded"
 
-#: auto's third rule (:func:`_bounded`): the error-bounded collapse keeps every tracked point within
-#: this share of :data:`SHAPE_AIM` (the points it tracks are a sample: the shape error measured
-#: afterwards on other points, and by trimesh, stayed under 0.9 % on the 69k bunny)
-BOUND_SHARE = 0.9
+#: auto's third rule (:func:`_bounded`): the error-bounded collapse keeps the original within this
+#: share of :data:`SHAPE_AIM` (its pieces tracked with an upper bound; the other way, the new faces'
+#: grids: trimesh measured 0.999 % and 0.975 % the two ways on the dinosaur). At 0.9 the dinosaur's
+#: corners reached 92.5 % at their paper points in fab, here with smoothing 94.9-96.3 % (0.99: 94.8 %)
+BOUND_SHARE = 1.0
 #: it starts from the decimation of the fewest faces, from :data:`BOUNDED_START` times the first
 #: rule's count up (doubling), whose largest distance is within this share of :data:`SHAPE_AIM`
 BOUNDED_START = 5
@@ -130,6 +133,18 @@ BOUNDED_START_CAP = 3.0
 #: and it is taken when its faces, laid flat, place at least this share of their corner labels beside a
 #: seam id (what fab keeps of them: the 69k bunny's 646 faces at 93.0 % kept 93.4 %)
 BOUNDED_SHARE = 0.90
+#: ... or when, counted at their vertices (:func:`.fit.point_share`: a corner counts where some corner
+#: of its vertex has room beside a seam id), this share of the corners have a label: one label names
+#: the vertex for every corner meeting at its point on the paper (the dinosaur's collapse: 95.2 %,
+#: and fab then showed 95.7-96.3 % of its corners a label at their paper point, 75 % their own)
+BOUNDED_POINT_SHARE = 0.95
+#: the collapse stops early once faces no change can help lack more than 1 - this of the corners
+#: (what auto could not take by either share; the dinosaur's ends near 0.78)
+BOUNDED_GIVE_UP = 0.7
+#: smoothing passes the collapse may make when its changes stop short (see simplify.bounded_collapse)
+BOUNDED_SMOOTH = 3
+#: which share auto took the collapse by (:class:`FaceChoice`.measure)
+CORNERS_MEASURE, POINTS_MEASURE = "corners", "points"
 
 
 @dataclass(frozen=True)
@@ -149,7 +164,10 @@ class FaceChoice:
     relaxed : whether the mesh chosen is that count's decimation relaxed
     bounded_faces, bounded_share : what the error-bounded collapse reached (faces, share of corner
       labels placed beside a seam id, faces flat), when it was tried; None when not
-    bounded_gave_up : whether it stopped early, unable to reach :data:`BOUNDED_SHARE`
+    bounded_points : the share of its corners with a label at their vertex (:func:`.fit.point_share`)
+    bounded_gave_up : whether it stopped early, unable to reach either share (:data:`BOUNDED_GIVE_UP`)
+    measure : for BOUNDED, which share it was taken by: CORNERS_MEASURE (:data:`BOUNDED_SHARE` of the
+      corners with room of their own) or POINTS_MEASURE (:data:`BOUNDED_POINT_SHARE` at their vertices)
     """
 
     faces: int
@@ -160,13 +178,18 @@ class FaceChoice:
     bounded_faces: int | None = None
     bounded_share: float | None = None
     bounded_gave_up: bool = False
+    bounded_points: float | None = None
+    measure: str | None = None
 
     def describe(self) -> str:
         """What the count is, for fab's summary."""
         room = f"room for {100 * KEPT_SHARE:g} % of their corner labels"
         if self.rule == BOUNDED:
+            by = (f"taken by the corners: {100 * BOUNDED_SHARE:g} % asked" if self.measure == CORNERS_MEASURE
+                  else f"taken by the vertices: {100 * BOUNDED_POINT_SHARE:g} % asked")
             return (f"collapsed where faces lacked label room while the shape stayed within {SHAPE_AIM:g} %; "
-                    f"{100 * (self.bounded_share or 0.0):.1f} % of their corner labels have room beside a seam id")
+                    f"{100 * (self.bounded_share or 0.0):.1f} % of their corner labels have room beside a seam id, "
+                    f"{100 * (self.bounded_points or 0.0):.1f} % of the corners at a vertex with one ({by})")
         if self.rule == SHAPE:
             return f"the fewest faces keeping the shape within {SHAPE_AIM:g} % with {room}"
         if self.rule == NEAREST:
@@ -253,6 +276,7 @@ class _Candidates:
         self.relaxed: dict[int, Simplification | None] = {}
         self.errors: dict[tuple[bool, int], float] = {}
         self.bounded: tuple[Simplification, BoundedCollapse] | None = None
+        self.bounded_points = 0.0
         self.steps, self.total, self.t0 = 0, total, time.monotonic()
 
     def _step(self) -> None:
@@ -362,13 +386,15 @@ class _Candidates:
             # until they hold their corners alone came out of fab with 91 % of their vertex labels
             b = bounded_collapse(start, self.reference, BOUND_SHARE * SHAPE_AIM / 100.0 * extent / factor,
                                  lambda tri, ids, edges: _kept_with_seam(tri * factor, ids, cfg, edges), KEPT_SHARE,
-                                 give_up=BOUNDED_SHARE)
+                                 give_up=BOUNDED_GIVE_UP, smooth=BOUNDED_SMOOTH, pinned=_extremes(start))
             got = topology(b.mesh.faces, len(b.mesh.vertices))
             if not _acceptable(got, topology(self.mesh.faces, len(self.mesh.vertices))):
                 return None                            # the link condition holds on a manifold input only
             mm = _mm(b.mesh, self.profile)
             # judged again as numbered in the result
             share = float(_kept_with_seam(mm.vertices[mm.faces], mm.faces, cfg, len(mm.edges)).sum()) / (3 * mm.n_faces)
+            room = corner_room(mm.vertices[mm.faces], mm.faces, cfg, "5" * len(str(max(len(mm.edges), 1))))
+            self.bounded_points = point_share(mm.faces, room)
             simp = Simplification(b.mesh, self.mesh.n_faces, b.mesh.n_faces, got, ATTEMPTS[4][0],
                                   self.rank(b.mesh))
             self.bounded = (simp, replace(b, share=share))
@@ -384,6 +410,14 @@ class _Candidates:
 
     def near(self, n: int) -> bool:
         return self.fits_relaxed(n) and self.error_percent(n, True) <= SHAPE_AIM
+
+
+def _extremes(mesh: Mesh) -> np.ndarray:
+    """The vertices (k,) int at the ends of `mesh` along each axis: pinned, the collapse cannot make the
+    model shorter, so a bound that is a share of the start's height (or size) is one of the result's
+    (unpinned, the dinosaur came out 0.14 % shorter and 1.0004 % of its own height off)."""
+    v = mesh.vertices
+    return np.unique(np.r_[v.argmin(axis=0), v.argmax(axis=0)])
 
 
 def _kept_with_seam(tri: np.ndarray, ids: np.ndarray, cfg, edges: int) -> np.ndarray:
@@ -468,7 +502,8 @@ def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoic
         plain = _nearer(cand, chosen, n)
         choice = plain if choice is None else replace(plain, bounded_faces=choice.bounded_faces,
                                                       bounded_share=choice.bounded_share,
-                                                      bounded_gave_up=choice.bounded_gave_up, tried=cand.steps)
+                                                      bounded_gave_up=choice.bounded_gave_up,
+                                                      bounded_points=choice.bounded_points, tried=cand.steps)
     if progress is not None:
         progress(Progress(cand.steps, cand.steps, 0.0))
     return choice, cand
@@ -477,7 +512,8 @@ def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoic
 def _bounded(cand: _Candidates, chosen: int) -> FaceChoice | None:
     """Auto's third rule, tried first when `chosen` (the first rule's count) leaves the shape more
     than :data:`SHAPE_AIM` % off: the error-bounded collapse (:meth:`_Candidates.get_bounded`).
-    A BOUNDED choice when its faces hold :data:`BOUNDED_SHARE` of their corner labels; else a
+    A BOUNDED choice when its faces hold :data:`BOUNDED_SHARE` of their corner labels or
+    :data:`BOUNDED_POINT_SHARE` counted at their vertices; else a
     choice of `chosen` that only records what it reached (None when it was not tried or could
     not start)."""
     if cand.error_percent(chosen) <= SHAPE_AIM:
@@ -486,9 +522,13 @@ def _bounded(cand: _Candidates, chosen: int) -> FaceChoice | None:
     if got is None:
         return None
     simp, b = got
-    rule = BOUNDED if b.share >= BOUNDED_SHARE else LABELS
+    points = cand.bounded_points
+    measure = (CORNERS_MEASURE if b.share >= BOUNDED_SHARE else POINTS_MEASURE if points >= BOUNDED_POINT_SHARE
+               else None)
+    rule = BOUNDED if measure is not None else LABELS
     return FaceChoice(simp.mesh.n_faces if rule == BOUNDED else chosen, cand.steps, rule, chosen,
-                      bounded_faces=simp.mesh.n_faces, bounded_share=b.share, bounded_gave_up=b.gave_up)
+                      bounded_faces=simp.mesh.n_faces, bounded_share=b.share, bounded_gave_up=b.gave_up,
+                      bounded_points=points, measure=measure)
 
 
 def _nearer(cand: _Candidates, chosen: int, top: int) -> FaceChoice:
@@ -643,11 +683,12 @@ def shape_note(profile: Profile, simplified: Simplified | None) -> list[str]:
     if c.bounded_faces is not None and c.bounded_share is not None:
         # the trade-off the third rule found, so the choice between shape and labels is the reader's
         when = (f"it stopped at {c.bounded_faces} faces, where faces no change could help already lacked "
-                f"more than {100 * (1 - BOUNDED_SHARE):g} % of the corners" if c.bounded_gave_up else
+                f"more than {100 * (1 - BOUNDED_GIVE_UP):g} % of the corners" if c.bounded_gave_up else
                 f"with {c.bounded_faces} faces")
         out.append(f"collapsing only where faces lack label room keeps the shape within {SHAPE_AIM:g} % ({when}), "
                    f"but only {100 * c.bounded_share:.0f} % of their corner labels have room beside a seam id "
-                   f"(auto takes that from {100 * BOUNDED_SHARE:g} %)")
+                   f"and {100 * (c.bounded_points or 0.0):.0f} % of the corners are at a vertex with one "
+                   f"(auto takes that from {100 * BOUNDED_SHARE:g} % or {100 * BOUNDED_POINT_SHARE:g} %)")
     return out
 
 

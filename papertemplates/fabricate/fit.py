@@ -83,6 +83,46 @@ def corners_kept(tri: np.ndarray, vertex_ids: np.ndarray, cfg: LabelsProfile,
     return out
 
 
+def corner_room(tri: np.ndarray, vertex_ids: np.ndarray, cfg: LabelsProfile, seam_text: str) -> np.ndarray:
+    """Which corner labels (k, 3) bool triangles `tri` (k, 3, 3) mm place, each laid flat on its own,
+    beside a seam id `seam_text` at whichever one of its sides is cut (each side tried in turn; a
+    corner counts only where it is placed in every variant), the labels reading `vertex_ids` (k, 3)."""
+    k = len(tri)
+    out = np.ones((k, 3), bool)
+    if not k or not cfg.vertex:
+        return out
+    variants = [(0,), (1,), (2,)] if cfg.edge else [()]
+    nv = len(variants)
+    chunk = max(1, _CHUNK // nv)
+    for s in range(0, k, chunk):
+        flat = flat_triangles(tri[s:s + chunk])
+        m = len(flat)
+        local = np.arange(m)
+        corners = vertex_options(flat, local, np.asarray(vertex_ids[s:s + chunk], np.int64), cfg)
+        parts = []
+        for j, sides in enumerate(variants):
+            if sides:
+                parts.append(edge_options([seam_text] * m, local * nv + j, flat, np.full(m, sides[0]),
+                                          np.zeros(m, np.int64), cfg))
+            parts.append(replace(corners, key=corners.key * nv + j))
+        opts = Options.concat(parts)
+        _, lost = choose(opts, 0.5 * cfg.margin, cfg.min_size)
+        lost = lost[opts.corner[lost] >= 0]
+        out[s + opts.key[lost] // nv, opts.corner[lost]] = False
+    return out
+
+
+def point_share(faces: np.ndarray, room: np.ndarray) -> float:
+    """Share of the corners of `faces` (k, 3) whose vertex has a label in at least one of its corners
+    (`room` (k, 3) bool, :func:`corner_room`): the corners a label would show at their point on the
+    paper if no cut ran through their vertex (a cut splits a point: fab's own count is lower)."""
+    if not len(faces):
+        return 1.0
+    shown = np.zeros(int(faces.max()) + 1, bool)
+    shown[faces[room]] = True
+    return float(shown[faces].mean())
+
+
 def rim_faces(mesh: Mesh) -> np.ndarray:
     """(f,) bool: faces with a corner on an open border (a hole's rim). A simplification keeps
     the rim where it is, so around a hole small for the model's triangles these faces are as

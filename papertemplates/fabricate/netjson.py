@@ -64,7 +64,21 @@ def simplified_to_dict(out: SimplifiedFile) -> dict:
                         "mean_percent": round(simplified.percent(e.mean), 4),
                         "of": simplified.extent_name, "extent_mm": round(simplified.extent, 4),
                         "samples": e.samples},
+        **({"auto": _auto_to_dict(simplified.choice)} if simplified.choice is not None else {}),
     }
+
+
+def _auto_to_dict(choice) -> dict:
+    """How ``model.faces: auto`` chose (:class:`~papertemplates.fabricate.faces.FaceChoice`): the rule,
+    and for the error-bounded collapse both label shares it reached, faces laid flat (corners with room
+    beside a seam id; corners at a vertex one of whose corners has), and which of them it was taken by."""
+    out = {"rule": choice.rule}
+    if choice.bounded_faces is not None:
+        out["bounded"] = {"faces": choice.bounded_faces,
+                          "corners_with_room": round(choice.bounded_share or 0.0, 4),
+                          "corners_at_vertex_with_room": round(choice.bounded_points or 0.0, 4),
+                          "taken_by": choice.measure}
+    return out
 
 
 def fabrication_to_dict(result: FabResult, simplified: SimplifiedFile | None = None,
