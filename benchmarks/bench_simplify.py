@@ -25,7 +25,8 @@ trimesh's exact closest points (every vertex and 60 000 samples of each surface,
 With ``--bounds``: auto's third rule run to the end (it does not give up) within each bound (% of
 the height) instead of 0.9 %, then a fabrication of what it made (fab's optimizer; set
 PAPERTEMPLATES_OPTIMIZE_STEPS to fix its steps): faces, shape error (60 000 points a surface),
-the collapse's own share of corners with room beside a seam id, then from the fabrication the
+the collapse's own share of corners with room beside a seam id and of corners at a vertex with one
+(:func:`papertemplates.fabricate.fit.point_share`, what auto's rule also accepts), then from the fabrication the
 vertex labels printed in their own corner, the corners with a label at their paper point (in any
 corner meeting there or on a tab beside it), the labels on tabs, seam-id copies, seams with their
 id on both sides, templates, and the collapse's processor seconds.
@@ -172,19 +173,20 @@ def bounds_table(paths: list[Path], bounds: list[float], profile_name: str, heig
     fab_prof = load_profile(profile_name, [f"model.height={height}"])
     print(f"profile {profile_name}, model.height={height}; the collapse within each bound, never giving up")
     print("| mesh | bound | faces | shape error max / mean % | corners with room beside a seam id (collapse) "
-          "| vertex labels in their corner | corners with a label at their paper point | labels on tabs "
+          "| corners at a vertex with room (collapse) | vertex labels in their corner "
+          "| corners with a label at their paper point | labels on tabs "
           "| seam-id copies | seams with id on both sides | templates | collapse CPU s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    saved = (faces_mod.BOUND_SHARE, faces_mod.BOUNDED_SHARE)
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    saved = (faces_mod.BOUND_SHARE, faces_mod.BOUNDED_SHARE, faces_mod.BOUNDED_GIVE_UP)
     try:
-        faces_mod.BOUNDED_SHARE = 0.0                  # run to the end: what each bound allows
+        faces_mod.BOUNDED_SHARE = faces_mod.BOUNDED_GIVE_UP = 0.0       # run to the end: what each bound allows
         for path in paths:
             closed = close_holes(load_mesh(path)).mesh
             for b in bounds:
                 faces_mod.BOUND_SHARE = b / faces_mod.SHAPE_AIM
                 _, cand = choose_faces(closed, prof)
                 if cand.bounded is None:
-                    print(f"| {path.stem} | {b:g} % | not tried | | | | | | | | | |", flush=True)
+                    print(f"| {path.stem} | {b:g} % | not tried | | | | | | | | | | |", flush=True)
                     continue
                 simp, col = cand.bounded
                 m = simp.mesh
@@ -197,11 +199,12 @@ def bounds_table(paths: list[Path], bounds: list[float], profile_name: str, heig
                 n_t = sum(len(sh.templates) for sh in res.fabrication.sheets)
                 err = f"{100 * e.max / extent:.2f} / {100 * e.mean / extent:.2f}"
                 print(f"| {path.stem} | {b:g} % | {m.n_faces} | {err} | {100 * col.share:.1f} % "
-                      f"| {lab.vertex.kept_percent:.1f} % | {lab.vertex_points.kept_percent:.1f} % "
+                      f"| {100 * cand.bounded_points:.1f} % | {lab.vertex.kept_percent:.1f} % "
+                      f"| {lab.vertex_points.kept_percent:.1f} % "
                       f"| {lab.vertex_on_tabs} | {lab.edge.kept_percent:.1f} % "
                       f"| {lab.seams_on_both_sides.kept_percent:.1f} % | {n_t} | {col.cpu_seconds:.1f} |", flush=True)
     finally:
-        faces_mod.BOUND_SHARE, faces_mod.BOUNDED_SHARE = saved
+        faces_mod.BOUND_SHARE, faces_mod.BOUNDED_SHARE, faces_mod.BOUNDED_GIVE_UP = saved
 
 
 def _start_mesh(cand, chosen: int, faces: int):

@@ -743,3 +743,20 @@ def test_simplified_models_cut_out_and_fold_back(name, faces):
         assert all(t.pieces == 1 and t.loose_tabs == 0 and t.cut_faces == 0 for t in cut.templates)
         fold = fold_sheet(sheet, result.mesh)
         assert fold.ok and fold.unreached == 0 and fold.max_deviation <= LAND_TOL, "; ".join(fold.problems[:8])
+
+
+def test_the_json_says_how_auto_chose_and_both_label_shares():
+    """The net JSON's ``simplified.auto``: the rule, and the collapse's two shares (corners with room of
+    their own; corners at a vertex with one) with the one auto took it by (null: not taken), as the
+    choice recorded them; a count instead of auto has no entry."""
+    from papertemplates.fabricate.netjson import SimplifiedFile, simplified_to_dict
+
+    s = auto_prepared("dino-mc5492")
+    got = simplified_to_dict(SimplifiedFile(s, "dino-mc5492-simplified.obj", b""))["auto"]
+    c = s.choice
+    assert got["rule"] == c.rule == NEAREST
+    assert got["bounded"] == {"faces": c.bounded_faces, "corners_with_room": round(c.bounded_share, 4),
+                              "corners_at_vertex_with_room": round(c.bounded_points, 4), "taken_by": None}
+    json.dumps(got)                                                   # plain JSON types
+    counted = replace(s, choice=None, requested=s.mesh.n_faces)
+    assert "auto" not in simplified_to_dict(SimplifiedFile(counted, "x.obj", b""))
