@@ -537,8 +537,8 @@ def test_auto_on_the_dinosaur_keeps_its_foot():
     whose faces still hold 98 % (measured: 156-160 faces, 4.6 %). Closed, no face turned.
 
     The third rule (the collapse within 1 %, smoothed, its extremes pinned) was tried and not taken:
-    too few of its corners have room of their own (measured 76 %, BOUNDED_SHARE asks 90 %) or at a
-    vertex one of whose corners has (measured 93.2 %, BOUNDED_POINT_SHARE asks 95 %); the note gives
+    too few of its corners have room of their own (measured 75.5 %, BOUNDED_SHARE asks 90 %) or at a
+    vertex one of whose corners has (measured 92.7 %, BOUNDED_POINT_SHARE asks 95 %); the note gives
     both numbers, so the choice between shape and labels is the reader's."""
     from papertemplates.fabricate.faces import BOUNDED_POINT_SHARE
 

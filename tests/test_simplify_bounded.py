@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from papertemplates.config import load_profile
-from papertemplates.fabricate.faces import BOUND_SHARE, _extent, _extremes, _kept_with_seam
+from papertemplates.fabricate.faces import BOUND_SHARE, BOUNDED_SMOOTH, _extent, _extremes, _kept_with_seam
 from papertemplates.fabricate.fit import CORNERS, corners_kept, labels_kept
 from papertemplates.fabricate.scale import model_scale, scaled_mesh
 from papertemplates.mesh import load_mesh, mesh_from_arrays
@@ -78,9 +78,8 @@ def _label_counter(factor: float, cfg):
 @pytest.fixture(scope="module")
 def dino():
     """dino-mc5492 at 200 mm: holes closed (none), decimated to 1500 faces (0.6 % off), then
-    collapsed within BOUND_SHARE (1 %) of its height where faces lack label room, smoothed once (auto: up
-    to BOUNDED_SMOOTH times; once keeps this fixture cheaper) and its
-    extremes pinned as auto does."""
+    collapsed within BOUND_SHARE (1 %) of its height where faces lack label room, smoothed once and its
+    extremes pinned, as auto does."""
     original = close_holes(load_mesh(DATA / "dino-mc5492.obj")).mesh
     prof = load_profile("a4-print", ["model.height=200mm"])
     cfg = replace(prof.labels, size=prof.labels.min_size)
@@ -89,7 +88,7 @@ def dino():
     factor = model_scale(start, prof.model, prof.source)
     height, _ = _extent(scaled_mesh(start, factor), prof)
     bound = BOUND_SHARE / 100.0 * height / factor
-    out = bounded_collapse(start, ref, bound, _label_counter(factor, cfg), 0.98, smooth=1,
+    out = bounded_collapse(start, ref, bound, _label_counter(factor, cfg), 0.98, smooth=BOUNDED_SMOOTH,
                            pinned=_extremes(start))
     return original, start, out, factor, height, cfg
 

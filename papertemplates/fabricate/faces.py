@@ -141,8 +141,10 @@ BOUNDED_POINT_SHARE = 0.95
 #: the collapse stops early once faces no change can help lack more than 1 - this of the corners
 #: (what auto could not take by either share; the dinosaur's ends near 0.78)
 BOUNDED_GIVE_UP = 0.7
-#: smoothing passes the collapse may make when its changes stop short (see simplify.bounded_collapse)
-BOUNDED_SMOOTH = 3
+#: smoothing passes the collapse may make when its changes stop short (see simplify.bounded_collapse);
+#: the dinosaur within 1 %: none 356 faces, 92.0 % at the vertices, 16 s of collapse CPU; one pass 352,
+#: 92.7 %, 20 s; three 350, 93.2 %, 30 s (load 5-7): one, for the time fab may take
+BOUNDED_SMOOTH = 1
 #: which share auto took the collapse by (:class:`FaceChoice`.measure)
 CORNERS_MEASURE, POINTS_MEASURE = "corners", "points"
 
