@@ -1466,9 +1466,9 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
     bound), else its longest side is flipped when that makes the pair rounder. A face next to one
     changed this round waits for the next (its labels are judged again first).
 
-    smooth : when the changes stop short of `target`, up to this many times every vertex is moved
-      towards the centre of its faces where that keeps the bound and shrinks none of their
-      incircles (:meth:`_Collapser.smooth`), then the changes are tried again
+    smooth : when the changes stop short of `target` (and it did not give up), up to this many times
+      every vertex is moved towards the centre of its faces where that keeps the bound and shrinks
+      none of their incircles (:meth:`_Collapser.smooth`), then the changes are tried again
     pinned : (p,) int vertices of `start` that stay where they are (as an open rim's do)
     """
     import time
@@ -1481,7 +1481,7 @@ def bounded_collapse(start: Mesh, reference: Reference, bound: float, kept, targ
     share, gave_up = 0.0, False
     for phase in range(1 + smooth):
         share, gave_up = _collapse_rounds(col, k, kept, target, rounds, moves, give_up)
-        if share >= target or phase == smooth:
+        if share >= target or gave_up or phase == smooth:
             break
         # faces grown rounder elsewhere may let refused changes through: all are tried again
         if not _smooth_pass(col):

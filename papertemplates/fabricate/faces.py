@@ -121,7 +121,7 @@ LABELS, SHAPE, NEAREST, BOUNDED = "labels", "shape", "nearest", "bounded"
 #: auto's third rule (:func:`_bounded`): the error-bounded collapse keeps the original within this
 #: share of :data:`SHAPE_AIM` (its pieces tracked with an upper bound; the other way, the new faces'
 #: grids: trimesh measured 0.999 % and 0.975 % the two ways on the dinosaur). At 0.9 the dinosaur's
-#: corners reached 92.5 % at their paper points in fab, here with smoothing 94.9-96.3 % (0.99: 94.8 %)
+#: corners reached 92.5 % at their paper points in fab, here (smoothed, pinned) 94.6-95.3 %
 BOUND_SHARE = 1.0
 #: it starts from the decimation of the fewest faces, from :data:`BOUNDED_START` times the first
 #: rule's count up (doubling), whose largest distance is within this share of :data:`SHAPE_AIM`
@@ -135,8 +135,9 @@ BOUNDED_START_CAP = 3.0
 BOUNDED_SHARE = 0.90
 #: ... or when, counted at their vertices (:func:`.fit.point_share`: a corner counts where some corner
 #: of its vertex has room beside a seam id), this share of the corners have a label: one label names
-#: the vertex for every corner meeting at its point on the paper (the dinosaur's collapse: 95.2 %,
-#: and fab then showed 95.7-96.3 % of its corners a label at their paper point, 75 % their own)
+#: the vertex for every corner meeting at its point on the paper (measured on the dinosaur's 1 %
+#: collapses: 95.2 % here and 95.7-96.3 % at the paper points in fab, unpinned; 92.7 % and 94.6-95.3 %
+#: pinned, what auto makes: this count is the stricter, as a tab can carry a label too)
 BOUNDED_POINT_SHARE = 0.95
 #: the collapse stops early once faces no change can help lack more than 1 - this of the corners
 #: (what auto could not take by either share; the dinosaur's ends near 0.78)
