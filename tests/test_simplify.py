@@ -534,7 +534,14 @@ def test_auto_second_rule_takes_the_fewest_within_the_aim_else_the_nearest():
 def test_auto_on_the_dinosaur_keeps_its_foot():
     """dino-mc5492 at 200 mm: the first rule alone (98 % of the corner labels as decimated) gave 102
     faces and the foot cut short (11.5 % of the height off); the second rule takes a relaxed count
-    whose faces still hold 98 % (measured: 156-160 faces, 4.6 %). Closed, no face turned."""
+    whose faces still hold 98 % (measured: 156-160 faces, 4.6 %). Closed, no face turned.
+
+    The third rule (the collapse within 1 %, smoothed, its extremes pinned) was tried and not taken:
+    too few of its corners have room of their own (measured 75.5 %, BOUNDED_SHARE asks 90 %) or at a
+    vertex one of whose corners has (measured 92.7 %, BOUNDED_POINT_SHARE asks 95 %); the note gives
+    both numbers, so the choice between shape and labels is the reader's."""
+    from papertemplates.fabricate.faces import BOUNDED_POINT_SHARE
+
     prof = load_profile("a4-print", ["model.height=200mm", "model.faces=auto"])
     s = auto_prepared("dino-mc5492")
     m = s.mesh
@@ -542,12 +549,25 @@ def test_auto_on_the_dinosaur_keeps_its_foot():
     assert topology(m.faces, len(m.vertices)).closed and _signed_volume(m) > 0
     assert s.percent(s.error.max) <= 5.0 and s.percent(s.error.mean) <= 0.8
     assert _corner_share(m, prof) >= KEPT_SHARE
-    # the third rule was tried and not taken: within 0.9 % its faces hold too few labels (measured:
-    # about 380 faces, 80-85 % of their corners with room beside a seam id); fab's note says so
-    assert s.choice.rule != BOUNDED and s.choice.bounded_faces is not None
-    assert s.choice.bounded_share is not None and s.choice.bounded_share < BOUNDED_SHARE
+    c = s.choice
+    assert c.rule != BOUNDED and c.measure is None and c.bounded_faces is not None
+    assert c.bounded_share is not None and c.bounded_share < BOUNDED_SHARE
+    assert c.bounded_points is not None and c.bounded_share < c.bounded_points < BOUNDED_POINT_SHARE
     note = shape_note(prof, s)
-    assert any(f"{s.choice.bounded_faces} faces" in t and "but only" in t for t in note), note
+    assert any(f"{c.bounded_faces} faces" in t and "but only" in t and "at a vertex with one" in t
+               for t in note), note
+
+
+def test_point_share_counts_a_vertex_once_for_all_its_corners():
+    """Two faces sharing an edge: a label in one corner of a vertex shows it for both faces' corners."""
+    from papertemplates.fabricate.fit import point_share
+
+    faces = np.array([[0, 1, 2], [2, 1, 3]])
+    room = np.array([[True, False, False], [False, False, False]])
+    assert point_share(faces, room) == pytest.approx(1 / 6)          # vertex 0: one corner of six
+    room[0, 1] = True                                                # vertex 1: both its corners
+    assert point_share(faces, room) == pytest.approx(3 / 6)
+    assert point_share(faces, np.zeros((2, 3), bool)) == 0.0
 
 
 # --- model.faces ------------------------------------------------------------------
@@ -582,7 +602,6 @@ def test_auto_picks_a_count_whose_faces_hold_their_labels():
     mm = scaled_mesh(m, model_scale(m, prof.model))
     # the faces, each on its own, place at least KEPT_SHARE of the corner labels (each nearest its
     # own corner) at the smallest size, and most faces hold all three at the label sizes
-    from papertemplates.fabricate.faces import KEPT_SHARE
     corners, _ = labels_kept(mm, replace(prof.labels, size=prof.labels.min_size), seams=CORNERS)
     assert corners.sum() >= KEPT_SHARE * 3 * m.n_faces
     assert faces_fit(mm, prof.labels, seams=CORNERS).mean() >= 0.9
@@ -724,3 +743,20 @@ def test_simplified_models_cut_out_and_fold_back(name, faces):
         assert all(t.pieces == 1 and t.loose_tabs == 0 and t.cut_faces == 0 for t in cut.templates)
         fold = fold_sheet(sheet, result.mesh)
         assert fold.ok and fold.unreached == 0 and fold.max_deviation <= LAND_TOL, "; ".join(fold.problems[:8])
+
+
+def test_the_json_says_how_auto_chose_and_both_label_shares():
+    """The net JSON's ``simplified.auto``: the rule, and the collapse's two shares (corners with room of
+    their own; corners at a vertex with one) with the one auto took it by (null: not taken), as the
+    choice recorded them; a count instead of auto has no entry."""
+    from papertemplates.fabricate.netjson import SimplifiedFile, simplified_to_dict
+
+    s = auto_prepared("dino-mc5492")
+    got = simplified_to_dict(SimplifiedFile(s, "dino-mc5492-simplified.obj", b""))["auto"]
+    c = s.choice
+    assert got["rule"] == c.rule == NEAREST
+    assert got["bounded"] == {"faces": c.bounded_faces, "corners_with_room": round(c.bounded_share, 4),
+                              "corners_at_vertex_with_room": round(c.bounded_points, 4), "taken_by": None}
+    json.dumps(got)                                                   # plain JSON types
+    counted = replace(s, choice=None, requested=s.mesh.n_faces)
+    assert "auto" not in simplified_to_dict(SimplifiedFile(counted, "x.obj", b""))
