@@ -11,13 +11,17 @@ best templates/short seams/cost after 5, 10, 15, 20, ... CPU seconds, and per mo
 templates dissolved) the improvements it found, the cost they gained and the CPU the moves took.
 ``--steps N`` runs exactly N steps instead (the same nets under any load) and prints the best
 after a quarter, half, ... of them; NAME=VALUE sets a constant of optimize.search or
-optimize.pieces (e.g. SHORT_WEIGHT=3). Prints numbers, asserts nothing.
+optimize.pieces (e.g. SHORT_WEIGHT=3). ``--hash`` (with ``--steps``) also prints a SHA-256 of the
+search's pool (faces, coordinates bit for bit, parents, orientation of every piece of every
+candidate) and of its log of gains: a change meant to leave the results alone must leave it alone.
+Prints numbers, asserts nothing.
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import hashlib
 import os
 import sys
 import time
@@ -78,6 +82,18 @@ def run(ctx: Context, seed: int, cpu: float, steps: int | None = None
     return search, seen, spent
 
 
+def pool_hash(search: search_mod.Search) -> str:
+    """SHA-256 (16 hex digits) of the search's pool and gains, floats by their bits."""
+    h = hashlib.sha256()
+    for score, pieces in search.pool():
+        h.update(repr((score.templates, score.short, score.cost.hex(), score.boundary.hex())).encode())
+        for order, tri, parent, rot in pieces:
+            h.update(repr((order, parent, float(rot).hex())).encode())
+            h.update(repr([tuple(float(v).hex() for v in t) for t in tri]).encode())
+    h.update(repr([(i, w, n, float(g).hex()) for i, w, n, g in search.gains]).encode())
+    return h.hexdigest()[:16]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("meshes", nargs="*")
@@ -85,6 +101,7 @@ def main() -> None:
     ap.add_argument("--seeds", default="1,2,3")
     ap.add_argument("--height", default="200mm")
     ap.add_argument("--steps", type=int, default=None, help="exactly this many steps instead of --cpu")
+    ap.add_argument("--hash", action="store_true", help="print a hash of the pool and the gains")
     args = ap.parse_args()
     # NAME=VALUE among the meshes: a constant of optimize.search or optimize.pieces
     constants = [a for a in args.meshes if "=" in a]
@@ -107,6 +124,8 @@ def main() -> None:
             at = "CPU " if args.steps is None else f"{time.process_time() - c0:.1f} s CPU; at step "
             print(f"{path.stem} seed {seed}: {search.iterations} steps; best templates/short/cost at {at}"
                   + ", ".join(seen), flush=True)
+            if args.hash:
+                print(f"    hash {pool_hash(search)}", flush=True)
             found: dict = collections.defaultdict(lambda: [0, 0.0])
             for _, what, size, gain in search.gains:
                 if what != "start":

@@ -178,16 +178,25 @@ def tri_axes(c):
     :func:`triangles_overlap` does, so a test on cached axes
     gives the same answer bit for bit."""
     out = []
-    for i in (0, 2, 4):
-        j = (i + 2) % 6
-        nx, ny = c[j + 1] - c[i + 1], c[i] - c[j]
+    x0, y0, x1, y1, x2, y2 = c
+    # the sides 0-1, 1-2, 2-0; min/max as comparisons: the builtins cost more than the
+    # arithmetic in the optimizer's hottest loop (the same floats come out)
+    for ax, ay, bx, by in ((x0, y0, x1, y1), (x1, y1, x2, y2), (x2, y2, x0, y0)):
+        nx, ny = by - ay, ax - bx
         ln = math.hypot(nx, ny)
         if ln == 0.0:
             continue
         nx /= ln
         ny /= ln
-        p0, p1, p2 = c[0] * nx + c[1] * ny, c[2] * nx + c[3] * ny, c[4] * nx + c[5] * ny
-        out.append((nx, ny, min(p0, p1, p2), max(p0, p1, p2)))
+        lo, hi = x0 * nx + y0 * ny, x1 * nx + y1 * ny
+        if lo > hi:
+            lo, hi = hi, lo
+        p2 = x2 * nx + y2 * ny
+        if p2 > hi:
+            hi = p2
+        elif p2 < lo:
+            lo = p2
+        out.append((nx, ny, lo, hi))
     return tuple(out)
 
 
@@ -196,13 +205,28 @@ def triangles_meet(p, pa, q, qa, eps: float) -> bool:
     (the same answer as :func:`triangles_overlap`)."""
     q0x, q0y, q1x, q1y, q2x, q2y = q
     for nx, ny, lo, hi in pa:
-        a, b, c = q0x * nx + q0y * ny, q1x * nx + q1y * ny, q2x * nx + q2y * ny
-        if min(hi, max(a, b, c)) - max(lo, min(a, b, c)) <= eps:
+        a, b = q0x * nx + q0y * ny, q1x * nx + q1y * ny
+        if a > b:
+            a, b = b, a
+        c = q2x * nx + q2y * ny
+        if c > b:
+            b = c
+        elif c < a:
+            a = c
+        # overlap of [lo, hi] and [a, b]: min(hi, b) - max(lo, a)
+        if (hi if hi < b else b) - (lo if lo > a else a) <= eps:
             return False
     p0x, p0y, p1x, p1y, p2x, p2y = p
     for nx, ny, lo, hi in qa:
-        a, b, c = p0x * nx + p0y * ny, p1x * nx + p1y * ny, p2x * nx + p2y * ny
-        if min(max(a, b, c), hi) - max(min(a, b, c), lo) <= eps:
+        a, b = p0x * nx + p0y * ny, p1x * nx + p1y * ny
+        if a > b:
+            a, b = b, a
+        c = p2x * nx + p2y * ny
+        if c > b:
+            b = c
+        elif c < a:
+            a = c
+        if (hi if hi < b else b) - (lo if lo > a else a) <= eps:
             return False
     return True
 
@@ -423,13 +447,18 @@ def grid_cells(box, inv: float):
 
 
 def grid_insert(grid: dict, slot: int, box, inv: float) -> None:
-    """Register `slot` with bounding box `box` in every cell it covers."""
-    for key in grid_cells(box, inv):
-        cell = grid.get(key)
-        if cell is None:
-            grid[key] = [slot]
-        else:
-            cell.append(slot)
+    """Register `slot` with bounding box `box` in every cell it covers (the cells of
+    :func:`grid_cells`, enumerated inline: the optimizer inserts every face it places)."""
+    fl = math.floor
+    iy0, iy1 = fl(box[1] * inv), fl(box[3] * inv) + 1
+    get = grid.get
+    for ix in range(fl(box[0] * inv), fl(box[2] * inv) + 1):
+        for iy in range(iy0, iy1):
+            cell = get((ix, iy))
+            if cell is None:
+                grid[(ix, iy)] = [slot]
+            else:
+                cell.append(slot)
 
 
 def grid_remove_last(grid: dict, slot: int, box, inv: float) -> None:

@@ -83,7 +83,17 @@ def grid_overlaps(coords, grid: dict, bbox: list, tri: list, inv: float, eps: fl
       The query triangle's own axes are computed once for all the triangles it meets.
     """
     x0, y0, x1, y1, x2, y2 = coords
-    bx0, by0, bx1, by1 = min(x0, x1, x2), min(y0, y1, y2), max(x0, x1, x2), max(y0, y1, y2)
+    # the box by comparisons (the builtins min/max cost more here than the rest of a miss)
+    bx0, bx1 = (x0, x1) if x0 <= x1 else (x1, x0)
+    if x2 < bx0:
+        bx0 = x2
+    elif x2 > bx1:
+        bx1 = x2
+    by0, by1 = (y0, y1) if y0 <= y1 else (y1, y0)
+    if y2 < by0:
+        by0 = y2
+    elif y2 > by1:
+        by1 = y2
     own = None
     seen = None
     fl = math.floor

@@ -82,8 +82,17 @@ class OrientationTracker:
 
     def accepts(self, x: float, y: float) -> bool:
         """Whether the template plus point (x, y) still fits at some orientation."""
+        # :meth:`_holds` inlined on local names: the optimizer's growth asks this per candidate
+        w, h = self.w + self.slack, self.h + self.slack
+        cos, sin, umin, umax, vmin, vmax = self.cos, self.sin, self.umin, self.umax, self.vmin, self.vmax
         for i in self.feasible:
-            if self._holds(i, x, y):
+            c, s = cos[i], sin[i]
+            pu, pv = x * c + y * s, y * c - x * s
+            lo, hi = umin[i], umax[i]
+            if (hi if hi > pu else pu) - (lo if lo < pu else pu) > w:
+                continue
+            lo, hi = vmin[i], vmax[i]
+            if (hi if hi > pv else pv) - (lo if lo < pv else pv) <= h:
                 return True
         if not self.exact:
             return False
@@ -127,18 +136,21 @@ class OrientationTracker:
         self.points.append((x, y))
         keep = []
         w, h = self.w + self.slack, self.h + self.slack
+        # local names: this loop runs for every face the optimizer places
+        cos, sin, umin, umax, vmin, vmax = self.cos, self.sin, self.umin, self.umax, self.vmin, self.vmax
         for i in self.feasible:
-            c, s = self.cos[i], self.sin[i]
+            c, s = cos[i], sin[i]
             pu, pv = x * c + y * s, y * c - x * s
-            if pu < self.umin[i]:
-                self.umin[i] = pu
-            if pu > self.umax[i]:
-                self.umax[i] = pu
-            if pv < self.vmin[i]:
-                self.vmin[i] = pv
-            if pv > self.vmax[i]:
-                self.vmax[i] = pv
-            if self.umax[i] - self.umin[i] <= w and self.vmax[i] - self.vmin[i] <= h:
+            ulo, uhi, vlo, vhi = umin[i], umax[i], vmin[i], vmax[i]
+            if pu < ulo:
+                umin[i] = ulo = pu
+            if pu > uhi:
+                umax[i] = uhi = pu
+            if pv < vlo:
+                vmin[i] = vlo = pv
+            if pv > vhi:
+                vmax[i] = vhi = pv
+            if uhi - ulo <= w and vhi - vlo <= h:
                 keep.append(i)
         self.feasible = keep
 
