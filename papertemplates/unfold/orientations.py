@@ -51,10 +51,16 @@ class OrientationTracker:
 
     All state is plain Python floats: the hot loop touches single values and
     numpy's per-call overhead would dominate.
+
+    Lazy: while the template's axis-aligned box has a diagonal shorter than the sheet's short
+    side (less a rounding margin), no orientation can fail, so new points are only appended
+    (``_done`` counts the ones projected) and projected when the box outgrows that bound or an
+    orientation is added. Projections are min/max of the same products, so the extents, the
+    feasible list and every answer are the same as projecting each point at once.
     """
 
     __slots__ = ("w", "h", "exact", "cos", "sin", "umin", "umax", "vmin", "vmax",
-                 "feasible", "points", "slack", "_hull", "_hull_n")
+                 "feasible", "points", "slack", "_hull", "_hull_n", "_done", "_box", "_reach")
 
     def __init__(self, thetas: list[float], w: float, h: float, exact: bool, slack: float):
         self.w, self.h, self.exact = w, h, exact
@@ -69,6 +75,12 @@ class OrientationTracker:
         self.slack = slack  # rounding allowance, in sheet units
         self._hull = np.zeros((0, 2))
         self._hull_n = 0
+        #: points projected so far, and (x0, y0, x1, y1) of all points
+        self._done = 0
+        self._box = (inf, inf, -inf, -inf)
+        #: no extent can pass the sheet's short side (with the slack) while the box's diagonal
+        #: stays under this
+        self._reach = min(w, h) + slack
 
     @property
     def thetas(self) -> list[float]:
@@ -80,8 +92,25 @@ class OrientationTracker:
         return (max(self.umax[i], pu) - min(self.umin[i], pu) <= self.w + self.slack
                 and max(self.vmax[i], pv) - min(self.vmin[i], pv) <= self.h + self.slack)
 
+    def _small(self, x0: float, y0: float, x1: float, y1: float) -> bool:
+        """Whether no orientation can fail for points in the box (x0, y0, x1, y1): every extent
+        is at most the box's diagonal, and a projection's rounding is far below 1e-9 of the
+        largest coordinate."""
+        big = -x0
+        for v in (-y0, x1, y1, 1.0):
+            if v > big:
+                big = v
+        return math.hypot(x1 - x0, y1 - y0) + 1e-9 * big < self._reach
+    def _grown(self, x: float, y: float) -> tuple:
+        """The points' box with (x, y) in it."""
+        x0, y0, x1, y1 = self._box
+        return (x if x < x0 else x0, y if y < y0 else y0, x if x > x1 else x1, y if y > y1 else y1)
+
     def accepts(self, x: float, y: float) -> bool:
         """Whether the template plus point (x, y) still fits at some orientation."""
+        if self.feasible and self._small(*self._grown(x, y)):
+            return True
+        self._catch_up()
         # :meth:`_holds` inlined on local names: the optimizer's growth asks this per candidate
         w, h = self.w + self.slack, self.h + self.slack
         cos, sin, umin, umax, vmin, vmax = self.cos, self.sin, self.umin, self.umax, self.vmin, self.vmax
@@ -112,6 +141,7 @@ class OrientationTracker:
         return self._hull
 
     def _add_orientation(self, theta: float) -> None:
+        self._catch_up()
         c, s = math.cos(theta), math.sin(theta)
         self.cos.append(c)
         self.sin.append(s)
@@ -134,6 +164,20 @@ class OrientationTracker:
     def add(self, x: float, y: float) -> None:
         """Add a template vertex; drop orientations that no longer fit."""
         self.points.append((x, y))
+        self._box = box = self._grown(x, y)
+        if not self._small(*box):
+            self._catch_up()
+
+    def _catch_up(self) -> None:
+        """Project the points not projected yet, in order, dropping orientations they fail."""
+        pts = self.points
+        while self._done < len(pts):
+            x, y = pts[self._done]
+            self._done += 1
+            self._project(x, y)
+
+    def _project(self, x: float, y: float) -> None:
+        """Widen each feasible orientation's extents to (x, y); drop the ones that no longer fit."""
         keep = []
         w, h = self.w + self.slack, self.h + self.slack
         # local names: this loop runs for every face the optimizer places
@@ -157,11 +201,11 @@ class OrientationTracker:
     def state(self) -> tuple:
         """A copy of everything :meth:`add` and :meth:`accepts` change, for :meth:`restore`."""
         return (list(self.cos), list(self.sin), list(self.umin), list(self.umax), list(self.vmin),
-                list(self.vmax), list(self.feasible), len(self.points))
+                list(self.vmax), list(self.feasible), len(self.points), self._done, self._box)
 
     def restore(self, state: tuple) -> None:
         """Back to a :meth:`state` taken earlier (points added since are forgotten)."""
-        cos, sin, umin, umax, vmin, vmax, feasible, npts = state
+        cos, sin, umin, umax, vmin, vmax, feasible, npts, self._done, self._box = state
         # copies: the same state may be restored again later
         self.cos, self.sin = list(cos), list(sin)
         self.umin, self.umax, self.vmin, self.vmax = list(umin), list(umax), list(vmin), list(vmax)
