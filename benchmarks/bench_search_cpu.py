@@ -13,7 +13,8 @@ templates dissolved) the improvements it found, the cost they gained and the CPU
 after a quarter, half, ... of them; NAME=VALUE sets a constant of optimize.search or
 optimize.pieces (e.g. SHORT_WEIGHT=3). ``--hash`` (with ``--steps``) also prints a SHA-256 of the
 search's pool (faces, coordinates bit for bit, parents, orientation of every piece of every
-candidate) and of its log of gains: a change meant to leave the results alone must leave it alone.
+candidate) and of its log of gains, before the pool is polished (`Search.polish`, whose result is
+printed after): a change meant to leave the search's results alone must leave it alone.
 Prints numbers, asserts nothing.
 """
 
@@ -126,6 +127,11 @@ def main() -> None:
                   + ", ".join(seen), flush=True)
             if args.hash:
                 print(f"    hash {pool_hash(search)}", flush=True)
+            c1 = time.process_time()
+            moved = search.polish()
+            sc = search.best_record()[0]
+            print(f"    polished (optimize.search.POLISH): {moved} faces moved in the pool, "
+                  f"{time.process_time() - c1:.2f} s CPU; best {sc.templates}/{sc.short}/{sc.cost:.0f}", flush=True)
             found: dict = collections.defaultdict(lambda: [0, 0.0])
             for _, what, size, gain in search.gains:
                 if what != "start":

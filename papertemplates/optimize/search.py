@@ -31,8 +31,9 @@ from dataclasses import dataclass
 
 from ..errors import UnfoldError
 from .merge import kruskal
-from .pieces import Context, Priority, grow_region
-from .solution import CopiedPiece, Solution
+from .pieces import Context, Piece, Priority, grow_region
+from .repair import fold_short_seams
+from .solution import CopiedPiece, Solution, arrays_of
 
 #: 'pages' searches like 'balanced'; :func:`papertemplates.optimize.optimize` then packs
 #: the candidates and keeps the one with the fewest pages
@@ -111,6 +112,10 @@ SHORT_GUARD = False
 #: seams the search had not: the dinosaur at 150 mm 126-128 pieces / 27 % tab-less instead of
 #: 107 / 30 %, and pieces are the first target
 TABLESS_WEIGHT = 1.0
+
+#: with tabs, when a search ends, move single faces across the seams too short for a tab in
+#: each net of its pool where that folds them (:func:`~.repair.fold_short_seams`)
+POLISH = True
 
 #: nets a search keeps for a later judge (``fab`` places their tabs and keeps the one with the
 #: fewest pieces and tab-less seams after fabrication): its best and the two bests it replaced
@@ -269,6 +274,24 @@ class Search:
             if old is not None and POOL > 1 and old[0].cost - sc.cost > 1e-9 * abs(sc.cost):
                 self.runners_up = [old, *self.runners_up[:POOL - 2]]
             self.record = (sc, self.best.copy_pieces())
+
+    def polish(self) -> int:
+        """With tabs, fold seams too short for a tab by moving single faces across them
+        (:func:`~.repair.fold_short_seams`) in every net of the pool; the pool is then ordered
+        best first again. Returns the faces moved. Deterministic, so a run at fixed steps stays
+        reproducible."""
+        if self.ctx.tabs is None or self.record is None or self.objective == "boundary" or not POLISH:
+            return 0
+        moved = 0
+        polished = []
+        for _, pieces in self.pool():
+            sol = Solution(self.ctx, [Piece.from_points(self.ctx, f, p, par) for f, p, par, _ in arrays_of(pieces)])
+            moved += fold_short_seams(sol, TAB_TEMPLATE_WEIGHT)
+            polished.append((score_of(sol), sol.copy_pieces()))
+        # stable: of equal keys the earlier (the better before) stays first
+        polished.sort(key=lambda c: c[0].key(self.objective))
+        self.record, self.runners_up = polished[0], polished[1:]
+        return moved
 
     def pool(self) -> list[tuple[Score, list[CopiedPiece]]]:
         """The recorded best net and the ones it replaced, best first (at most :data:`POOL`)."""
@@ -509,6 +532,7 @@ def run_search(ctx: Context, seed: int = 0, objective: str = "balanced", budget_
         if old_handler is not None:
             signal.signal(signal.SIGINT, old_handler)
     search.keep_best()
+    search.polish()
     search.interrupted = bool(interrupted)
     search.elapsed = time.perf_counter() - t0
     return search

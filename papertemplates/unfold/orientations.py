@@ -201,16 +201,19 @@ class OrientationTracker:
     def state(self) -> tuple:
         """A copy of everything :meth:`add` and :meth:`accepts` change, for :meth:`restore`."""
         return (list(self.cos), list(self.sin), list(self.umin), list(self.umax), list(self.vmin),
-                list(self.vmax), list(self.feasible), len(self.points), self._done, self._box)
+                list(self.vmax), list(self.feasible), len(self.points), self._done, self._box,
+                tuple(self.points[self._done:]))
 
     def restore(self, state: tuple) -> None:
         """Back to a :meth:`state` taken earlier (points added since are forgotten)."""
-        cos, sin, umin, umax, vmin, vmax, feasible, npts, self._done, self._box = state
+        cos, sin, umin, umax, vmin, vmax, feasible, npts, self._done, self._box, pending = state
         # copies: the same state may be restored again later
         self.cos, self.sin = list(cos), list(sin)
         self.umin, self.umax, self.vmin, self.vmax = list(umin), list(umax), list(vmin), list(vmax)
         self.feasible = list(feasible)
         del self.points[npts:]
+        # the points not yet projected then, kept with the state: the extents above lack them
+        self.points[self._done:] = pending
         # the cached hull is keyed by the point count alone: after a rollback the same count
         # can hold other points, and a stale hull would let the exact search accept a point
         # that does not fit (the "finished template no longer fits" error)
