@@ -39,7 +39,9 @@ def override(assignments: list[str]) -> None:
         mod = next((m for m in (pieces, build, search) if hasattr(m, name)), None)
         if mod is None:
             raise SystemExit(f"{name}: no such constant in optimize.pieces, fabricate.build or optimize.search")
-        setattr(mod, name, type(getattr(mod, name))(value))
+        kind = type(getattr(mod, name))
+        # bool('False') is True: a switch is spelt 0/1 or false/true
+        setattr(mod, name, value.lower() in ('1', 'true') if kind is bool else kind(value))
 
 
 def main() -> None:

@@ -112,7 +112,9 @@ def main() -> None:
         mod = next((m for m in (pieces_mod, search_mod) if hasattr(m, name)), None)
         if mod is None:
             raise SystemExit(f"{name}: no such constant in optimize.pieces or optimize.search")
-        setattr(mod, name, type(getattr(mod, name))(value))
+        kind = type(getattr(mod, name))
+        # bool('False') is True: a switch is spelt 0/1 or false/true
+        setattr(mod, name, value.lower() in ('1', 'true') if kind is bool else kind(value))
     budget = f"{args.cpu:g} s CPU" if args.steps is None else f"{args.steps} steps"
     print(f"a4-print, model.height={args.height}, one worker, {budget} each {' '.join(constants)}; "
           f"load average {os.getloadavg()[0]:.1f}")

@@ -41,23 +41,40 @@ class _Island:
         self.box = self.bbox[0]
 
 
-def edge_priorities(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: float = 0.05,
-                    noise: float = 0.0, rng: random.Random | None = None):
-    """Joinable edges as (f, k, g, j) arrays, sorted by priority (join first = lowest)."""
+def joinable_edges(ctx: Context) -> tuple[np.ndarray, ...]:
+    """Each joinable edge once, as (f, k, g, j) arrays (face f's side k is face g's side j,
+    f * 3 + k < g * 3 + j), with its fold angle and length: (f, k, g, j, angle, length)."""
     mesh = ctx.mesh
     f, k = np.nonzero(mesh.neighbor >= 0)
     g, j = mesh.neighbor[f, k], mesh.neighbor_side[f, k]
     once = f * 3 + k < g * 3 + j
     f, k, g, j = f[once], k[once], g[once], j[once]
-    ang = mesh.fold_angle[f, k]
-    pr = np.where(ang > 0, convex * ang, -concave * ang) / math.pi
-    pr = pr - length * mesh.side_length[f, k] / ctx.mean_len
-    if ctx.tabs is not None:
-        # an edge too short for a tab folds first: left as a seam it would have no glue
-        pr = pr - SHORT_FIRST * (mesh.side_length[f, k] < ctx.short_len)
+    return f, k, g, j, mesh.fold_angle[f, k], mesh.side_length[f, k]
+
+
+def edge_priorities(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: float = 0.05,
+                    noise: float = 0.0, rng: random.Random | None = None, inside: np.ndarray | None = None):
+    """Joinable edges as (f, k, g, j) arrays, sorted by priority (join first = lowest).
+
+    inside : optional (n_faces,) bool: only the edges between two such faces (sorted as they
+      are among all edges: the noise is drawn for every edge and the sort is stable)
+    """
+    f, k, g, j, ang, side = ctx.joinable
     if noise > 0 and rng is not None:
         gen = np.random.default_rng(rng.randrange(2 ** 32))
-        pr = pr + noise * gen.random(len(pr))
+        jitter = noise * gen.random(len(f))
+    if inside is not None:
+        keep = inside[f] & inside[g]
+        f, k, g, j, ang, side = f[keep], k[keep], g[keep], j[keep], ang[keep], side[keep]
+        if noise > 0 and rng is not None:
+            jitter = jitter[keep]
+    pr = np.where(ang > 0, convex * ang, -concave * ang) / math.pi
+    pr = pr - length * side / ctx.mean_len
+    if ctx.tabs is not None:
+        # an edge too short for a tab folds first: left as a seam it would have no glue
+        pr = pr - SHORT_FIRST * (side < ctx.short_len)
+    if noise > 0 and rng is not None:
+        pr = pr + jitter
     order = np.argsort(pr, kind="stable")
     return f[order], k[order], g[order], j[order]
 
@@ -73,16 +90,15 @@ def kruskal(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: flo
     w, h = ctx.w + ctx.slack, ctx.h + ctx.slack
     thetas = np.array(ctx.thetas)
     cos_t, sin_t = np.cos(thetas), np.sin(thetas)
-    ef, ek, eg, ej = edge_priorities(ctx, convex, concave, length, noise, rng)
     faces: range | list[int]
     if region is None:
         faces = range(ctx.n)
+        ef, ek, eg, ej = edge_priorities(ctx, convex, concave, length, noise, rng)
     else:
         picked = np.asarray(region, dtype=np.int64)
         inside = np.zeros(ctx.n, dtype=bool)
         inside[picked] = True
-        keep = inside[ef] & inside[eg]
-        ef, ek, eg, ej = ef[keep], ek[keep], eg[keep], ej[keep]
+        ef, ek, eg, ej = edge_priorities(ctx, convex, concave, length, noise, rng, inside)
         faces = picked.tolist()
     islands = {f: _Island(f, seed_coords(ctx.sl[f]), inv) for f in faces}
     of = {f: f for f in faces}                    # island id (its first face) of each face

@@ -167,11 +167,22 @@ class Context:
         self.n_short = int(((mesh.edge_length < self.short_len) & (mesh.edge_faces >= 2)).sum()) if tabs else 0
         #: the joinable edges too short for a tab, as (face, face across) with the lower face first:
         #: where the search's short-seam move looks for seams to fold
+        self._joinable: tuple | None = None
         self.short_pairs: list[tuple[int, int]] = []
         if tabs is not None:
             f, k = np.nonzero((mesh.side_length < self.short_len) & (mesh.neighbor >= 0))
             g = mesh.neighbor[f, k]
             self.short_pairs = [(a, b) for a, b in zip(f.tolist(), g.tolist()) if a < b]
+
+
+    @property
+    def joinable(self) -> tuple:
+        """:func:`~.merge.joinable_edges` of the mesh, computed on first use (island merging
+        sorts them once a construction)."""
+        if self._joinable is None:
+            from .merge import joinable_edges        # merge builds on this module
+            self._joinable = joinable_edges(self)
+        return self._joinable
 
 
 class Piece:
