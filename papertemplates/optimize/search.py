@@ -117,6 +117,9 @@ TABLESS_WEIGHT = 1.0
 #: each net of its pool where that folds them (:func:`~.repair.fold_short_seams`)
 POLISH = True
 
+#: with tabs, also polish the net under search every this many steps (0: only when it ends)
+POLISH_EVERY = 0
+
 #: nets a search keeps for a later judge (``fab`` places their tabs and keeps the one with the
 #: fewest pieces and tab-less seams after fabrication): its best and the two bests it replaced
 #: last. Of one worker's last four bests, fab kept another than the best in 2 of 6 runs (bunny and
@@ -377,6 +380,8 @@ class Search:
             best = self._current()
             before = score_of(best).key(self.objective)
             _absorb_small(best, self.objective, limit=ABSORB_LIMIT)
+            if POLISH_EVERY and self.iterations % POLISH_EVERY == 0 and self.ctx.tabs is not None:
+                fold_short_seams(best, TAB_TEMPLATE_WEIGHT)
             self.best_score = score_of(best)
             return self.best_score.key(self.objective) < before
         return self._lns()
