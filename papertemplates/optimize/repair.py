@@ -101,7 +101,8 @@ def move_face(sol: Solution, g: int, f: int) -> bool:
     """Move face g out of its template into face f's template, joined across the side they
     share, inside a transaction the caller opened. Faces of g's template that only g joined
     to the rest (the smaller parts left once g is gone, at most :data:`BRANCH_LIMIT` faces)
-    move with it, each joined across the fold it had. False when something does not fit,
+    move with it, each joined across a side it shares with a face moved before it (breadth
+    first, so mostly the fold it had). False when something does not fit,
     overlaps or closes a slit there (the caller rolls back)."""
     ctx = sol.ctx
     q, p = sol.owner[g], sol.owner[f]
@@ -120,7 +121,7 @@ def move_face(sol: Solution, g: int, f: int) -> bool:
     if order:
         sol.add(_rebuilt(old, order, parents))
     sol.extend(p, g, got)
-    # the rest of the branch, breadth first from g: each across its fold to a face already moved
+    # the rest of the branch, breadth first from g: each across a side to a face already moved
     moved = {g}
     pending = [old.order[s] for s in leave[1:]]
     while pending:
