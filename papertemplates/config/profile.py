@@ -175,6 +175,9 @@ class LayoutProfile:
     one_per_sheet: bool = False
     gap: float = 3.0
     rotate: bool = True
+    #: templates the layout may cut in two along a fold, each only when it saves a sheet
+    #: (:mod:`papertemplates.fabricate.pagesplit`); 0: never
+    page_splits: int = 3
 
 
 @dataclass(frozen=True)
@@ -489,6 +492,9 @@ def _score(v, key: Key) -> tuple[str, ...]:
 
 
 _LENGTH = Length(0.0, MAX_LENGTH)
+#: each cut costs a packing of every template (about a second on the bunny): more than a few
+#: would cost more than the fabrication
+MAX_PAGE_SPLITS = 10
 _STYLE = Choice(FOLD_STYLES)
 
 PAPER_SECTION = Section({"size": Custom(_paper_size), "orientation": Choice(ORIENTATIONS),
@@ -530,7 +536,8 @@ LABELS_SECTION = Section({
     "template_size": Length(0.1, 200.0),
     "margin": Length(0.0, 50.0),
 }, _labels)
-LAYOUT_SECTION = Section({"one_per_sheet": Bool(), "gap": Length(0.0, 200.0), "rotate": Bool()},
+LAYOUT_SECTION = Section({"one_per_sheet": Bool(), "gap": Length(0.0, 200.0), "rotate": Bool(),
+                          "page_splits": Int(0, MAX_PAGE_SPLITS)},
                          of(LayoutProfile))
 OUTPUTS_SECTION = Section({"pdf": Bool(), "svg": Bool(), "json": Bool(), "dxf": Bool()}, of(OutputsProfile))
 REGISTRATION_SECTION = Section({

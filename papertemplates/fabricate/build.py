@@ -271,6 +271,7 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
     outlines = _outlines(tabbed.templates, tabbed.tabs_of(), tabbed.roles, tabbed.ft, tabbed.fp, mm)
     notes.extend(_too_small_notes(outlines))
     placements = _placements(outlines, profile)
+    tabbed, outlines, placements = _split_for_pages(mm, sheet, profile, eps, tol, tabbed, outlines, placements, notes)
     placed_net, placed_pts = _placed_net(net, mm, tabbed.templates, placements, profile, tol)
     # besides the labels left out: corners no label identifies at their paper point, labels on tabs
     dropped: dict[str, list] = {"vertex": [], "edge": [], "template": [], "unshown": [], "on_tabs": []}
@@ -297,7 +298,7 @@ def _stats(profile: Profile, sheet: Sheet, n_unfolded: int, tabbed: TabbedTempla
                    for i, p in enumerate(placements))
     return FabStats(profile=profile.name, paper=paper, unfold_sheet=(sheet.width, sheet.height),
                     unfolded_templates=n_unfolded, split_templates=tabbed.n_split, merged_templates=tabbed.n_merged,
-                    labels=labels, placements=placed)
+                    labels=labels, placements=placed, page_split_templates=tabbed.n_page_split)
 
 
 def _clean_mesh(mm: Mesh, profile: Profile, notes: list[str]) -> tuple[Mesh, SliverReport]:
@@ -338,6 +339,7 @@ class TabbedTemplates:
     n_split, n_merged : templates split off to open a slit, small templates glued back
     n_moved : faces moved across a tab-less seam so it folds
     n_unslit : faces moved to a neighbouring template so a blocked slit opened without a split
+    n_page_split : templates cut along a fold so they pack onto fewer sheets
     """
 
     templates: tuple[Template, ...]
@@ -351,6 +353,8 @@ class TabbedTemplates:
     n_moved: int = 0
     #: faces moved to a neighbouring template to open a blocked slit instead of a split
     n_unslit: int = 0
+    #: templates cut in two along a fold to save a sheet (:mod:`.pagesplit`)
+    n_page_split: int = 0
 
     def tabs_of(self) -> list[list]:
         """The tabs of each template."""
@@ -637,6 +641,28 @@ def _placements(outlines, profile: Profile) -> list:
         first.setdefault(p.sheet, i)
     renum = {old: new for new, old in enumerate(sorted(first, key=lambda s: first[s]))}
     return [replace(p, sheet=renum[p.sheet]) for p in placements]
+
+
+def _split_for_pages(mm: Mesh, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance, tabbed: TabbedTemplates,
+                     outlines: list, placements: list, notes: list[str]) -> tuple[TabbedTemplates, list, list]:
+    """Templates cut along folds where that saves sheets (:mod:`.pagesplit`, ``layout.page_splits``);
+    off for the paper's strategies, one template per sheet and no tabs (the new seam needs one)."""
+    from .pagesplit import Area, Steps, split_for_pages
+
+    lay = profile.layout
+    if (lay.page_splits == 0 or lay.one_per_sheet or not profile.tabs.enabled
+            or profile.unfold.strategy != "optimize" or profile.unfold.time_budget <= 0):
+        return tabbed, outlines, placements
+    x0, y0, x1, y1 = profile.printable
+
+    steps = Steps(retab=lambda base, local: _retab(mm, base, local, sheet, profile, eps, tol),
+                  outline=lambda t: _outlines(t.templates, t.tabs_of(), t.roles, t.ft, t.fp, mm))
+    got = split_for_pages(mm, tabbed, outlines, placements, lay.page_splits, Area(x1 - x0, y1 - y0, (x0, y0), lay.gap),
+                          profile.tabs.min_length, steps)
+    if got.tabbed.n_page_split:
+        notes.append(f"{got.tabbed.n_page_split} templates cut in two along a fold (a seam with a tab) so they "
+                     f"go on {got.sheets} sheets instead of {got.sheets_before} (layout.page_splits)")
+    return got.tabbed, got.outlines, got.placements
 
 
 def _placed_net(net: Net, mm: Mesh, local, placements, profile: Profile, tol: Tolerance

@@ -297,6 +297,7 @@ class FabStats:
     unfold_sheet : (width, height) mm the unfolder fitted templates into (printable area less tabs)
     unfolded_templates : templates the unfolder made
     split_templates, merged_templates : templates split to make room for tabs, and small ones merged
+    page_split_templates : templates cut in two along a fold to save a sheet (``layout.page_splits``)
     labels : labels kept and dropped
     placements : one per template, in build order
     """
@@ -309,13 +310,15 @@ class FabStats:
     merged_templates: int
     labels: LabelReport
     placements: tuple[TemplatePlacement, ...]
+    page_split_templates: int = 0
 
     def to_json(self) -> dict:
         """The net JSON's top-level keys from these (placements go into each template)."""
         return {"profile": self.profile, "paper": self.paper.to_json(),
                 "unfold_sheet": {"width": self.unfold_sheet[0], "height": self.unfold_sheet[1]},
                 "split_templates": self.split_templates, "merged_templates": self.merged_templates,
-                "unfolded_templates": self.unfolded_templates, "dropped_labels": self.labels.dropped_json(),
+                "page_split_templates": self.page_split_templates, "unfolded_templates": self.unfolded_templates,
+                "dropped_labels": self.labels.dropped_json(),
                 "labels_kept": self.labels.kept_json()}
 
 
