@@ -147,9 +147,10 @@ def _empty_thinnest(mm: Mesh, state: PageSplits, area: Area, min_seam: float, st
     while todo:
         i = todo.pop(0)
         spot = None
+        piece = rooms[targets[0]].turned(_shape(outlines[i])) if targets else None
         for s in targets:
             searched += 1
-            got = rooms[s].fit(_shape(outlines[i]))
+            got = rooms[s].fit(piece)
             if got is not None:
                 spot = replace(placements[i], sheet=s, rotation=got[0], offset=got[1])
                 rooms[s].add(spot.apply(_shape(outlines[i])))

@@ -18,8 +18,8 @@ from scipy import fft as sfft
 
 from .raster import rasterise
 
-#: rotations a shape is tried at (every 5 degrees): a hole takes a part only at the right angle
-TURNS = 72
+#: rotations a shape is tried at (every 10 degrees; 5 degrees found the same rooms on the bunny for 1.5 times the time): a hole takes a part only at the right angle
+TURNS = 36
 #: pixel of the grid, mm: finer than the packer's (1/160 of the longer side), as the holes are tight
 PIXEL = 1.0
 #: free spots of one rotation checked on the true outlines (the rasters' spots are conservative:
@@ -64,33 +64,33 @@ class SheetRoom:
             shapely.prepare(self._others)
         return self._others
 
-    def fit(self, shape: np.ndarray, turns: int = TURNS) -> tuple[float, tuple[float, float]] | None:
-        """Where `shape` ((n, 2) float64 in its own frame) goes among the placed shapes:
-        (rotation, offset) with p' = R(rotation) @ p + offset, or None when no spot keeps `gap`
-        from them. Of the free spots, the one nearest the area's top-left corner (row, then
-        column) over all rotations; on a tie the first rotation (0 first)."""
-        import shapely
+    def turned(self, shape: np.ndarray, turns: int = TURNS) -> TurnedShape:
+        """`shape` ((n, 2) float64 in its own frame) made ready for :meth:`fit` on this sheet or
+        any other of the same area, gap and pixel."""
+        return TurnedShape(shape, self.grow, self.pixel, self.shape, turns)
 
-        piece = shapely.make_valid(shapely.Polygon(shape))
-        reach = piece.buffer(self.grow, quad_segs=4)
+    def fit(self, piece: TurnedShape) -> tuple[float, tuple[float, float]] | None:
+        """Where `piece` goes among the placed shapes: (rotation, offset) with
+        p' = R(rotation) @ p + offset, or None when no spot keeps `gap` from them. Of the free
+        spots, the one nearest the area's top-left corner (row, then column) over all rotations;
+        on a tie the first rotation (0 first)."""
         best = None
-        for r in range(turns):
-            theta = 2.0 * math.pi * r / turns
-            mask, x0, y0 = rasterise(reach, theta, self.pixel)
+        sheet = self._sheet_fft()
+        for r, theta in enumerate(piece.angles):
+            mask, x0, y0 = piece.raster(r)
             mh, mw = mask.shape
             if mh > self.nh or mw > self.nw:
                 continue
             # hits[dj, di]: taken pixels the raster meets with its corner at sheet pixel (dj, di);
             # a correlation of period >= the sheet's size: no wrap-around reaches those offsets
-            kernel = sfft.rfft2(mask[::-1, ::-1].astype(np.float64), self.shape)
-            full = sfft.irfft2(self._sheet_fft() * kernel, self.shape)
+            full = sfft.irfft2(sheet * piece.kernel(r), self.shape)
             hits = full[mh - 1:self.nh, mw - 1:self.nw]
             free = np.argwhere(hits < 0.5)
             for dj, di in free[:CHECKS].tolist():        # top-left first, checked on the true outlines
                 if best is not None and (dj, di) >= best[0]:
                     break
                 off = (self.origin[0] + di * self.pixel - x0, self.origin[1] + dj * self.pixel - y0)
-                if self._clear(piece, theta, off):
+                if self._clear(piece.geom, theta, off):
                     best = ((dj, di), theta, off)
                     break
         if best is None:
@@ -112,11 +112,38 @@ class SheetRoom:
         return others is None or not shapely.dwithin(moved, others, self.gap)
 
 
+class TurnedShape:
+    """One shape's conservative rasters at `turns` rotations and their FFTs, made on first use
+    (a part is tried on several sheets). geom : the true shape (shapely)."""
+
+    def __init__(self, shape: np.ndarray, grow: float, pixel: float, fft_shape: tuple[int, int], turns: int):
+        import shapely
+
+        self.geom = shapely.make_valid(shapely.Polygon(shape))
+        self._reach = self.geom.buffer(grow, quad_segs=4)
+        self.pixel, self.fft_shape = pixel, fft_shape
+        self.angles = [2.0 * math.pi * r / turns for r in range(turns)]
+        self._rasters: dict[int, tuple[np.ndarray, float, float]] = {}
+        self._kernels: dict[int, np.ndarray] = {}
+
+    def raster(self, r: int) -> tuple[np.ndarray, float, float]:
+        if r not in self._rasters:
+            self._rasters[r] = rasterise(self._reach, self.angles[r], self.pixel)
+        return self._rasters[r]
+
+    def kernel(self, r: int) -> np.ndarray:
+        if r not in self._kernels:
+            mask = self.raster(r)[0]
+            self._kernels[r] = sfft.rfft2(mask[::-1, ::-1].astype(np.float64), self.fft_shape)
+        return self._kernels[r]
+
+
 def place_in_holes(shape: np.ndarray, placed: list[np.ndarray], width: float, height: float, gap: float,
                    origin: tuple[float, float] = (0.0, 0.0), pixel: float = PIXEL, turns: int = TURNS
                    ) -> tuple[float, tuple[float, float]] | None:
     """:meth:`SheetRoom.fit` of `shape` on a sheet holding `placed` (one shape, one sheet)."""
-    return SheetRoom(placed, width, height, gap, origin, pixel).fit(shape, turns)
+    room = SheetRoom(placed, width, height, gap, origin, pixel)
+    return room.fit(room.turned(shape, turns))
 
 
 def _sheet_raster(placed: list[np.ndarray], nw: int, nh: int, origin: tuple[float, float], pixel: float,
