@@ -3,6 +3,7 @@
     python benchmarks/bench_pack.py capture [--profile a4-print] MESH HEIGHT OUT.npz [KEY=VALUE ...]
     python benchmarks/bench_pack.py [--code DIR] OUTLINES.npz ...
     python benchmarks/bench_pack.py weight W[:FREE] [--profile a4-print] MESH HEIGHT OUT.npz [KEY=VALUE ...]
+    python benchmarks/bench_pack.py split [--profile a4-print] MESH HEIGHT [KEY=VALUE ...]
 
 `capture` runs the fabrication (profile a4-print or --profile, model.height=HEIGHT, more profile keys as
 KEY=VALUE; PAPERTEMPLATES_OPTIMIZE_STEPS=N for a fixed optimizer run) and saves what the
@@ -16,7 +17,11 @@ no two closer than the gap) and fails loudly if one is wrong. ``--code DIR`` imp
 compactness weight (``optimize.search.COMPACT_WEIGHT``) set to W (and
 ``optimize.solution.HULL_FREE`` to FREE when given), and prints the optimizer's
 templates, the pieces, fab's pages, the outlines' area and convex hulls in sheets and the
-seconds packing took. Prints numbers, asserts nothing else.
+seconds packing took. `split` runs the fabrication once with the split for pages off
+(``layout.page_splits=0``) and once as the profile says, on the same unfolded net (the
+optimizer runs once: PAPERTEMPLATES_OPTIMIZE_STEPS=N for a fixed one), and prints pieces,
+sheets and the CPU seconds of the packing and of the split step for both, and the templates'
+area in sheets. Prints numbers, asserts nothing else.
 """
 
 from __future__ import annotations
@@ -140,7 +145,66 @@ def _capture_args(prog: str, argv: list[str]) -> argparse.Namespace:
     return ap.parse_args(argv)
 
 
+def split(mesh_path: str, height: str, keys: list[str], profile_name: str = "a4-print") -> None:
+    """Pieces and sheets without and with the split for pages, on one unfolded net."""
+    sys.path.insert(0, str(ROOT))
+    from dataclasses import replace
+
+    from papertemplates.config import load_profile
+    from papertemplates.fabricate import build
+    from papertemplates.fabricate.pagesplit import _area, _shape
+    from papertemplates.mesh import load_mesh
+
+    profile = load_profile(profile_name, [f"model.height={height}", *keys])
+    mesh = load_mesh(mesh_path)
+    real_unfold, real_split, real_pack = build._unfold, build._split_for_pages, build.pack
+    net: list = []
+    cpu: dict[str, float] = {}
+
+    def unfold_once(*a, **k):
+        if not net:
+            c = time.process_time()
+            net.append(real_unfold(*a, **k))
+            cpu["unfold"] = time.process_time() - c
+        return net[0]
+
+    def timed(name, fn):
+        def run(*a, **k):
+            c = time.process_time()
+            got = fn(*a, **k)
+            cpu[name] = time.process_time() - c
+            if name == "split":
+                x0, y0, x1, y1 = a[2].printable
+                cpu["area"] = sum(_area(_shape(o)) for o in got[1]) / ((x1 - x0) * (y1 - y0))
+            return got
+        return run
+
+    build._unfold, build._split_for_pages = unfold_once, timed("split", real_split)
+    build.pack = timed("pack", real_pack)
+    try:
+        for label, p in (("off", replace(profile, layout=replace(profile.layout, page_splits=0))), ("on", profile)):
+            c = time.process_time()
+            result = build.fabricate(mesh, p)
+            total = time.process_time() - c
+            print(f"{Path(mesh_path).stem} {height} page_splits={p.layout.page_splits} ({label}): "
+                  f"{len(result.net.templates)} pieces, {len(result.fabrication.sheets)} sheets, "
+                  f"{result.stats.page_split_templates} split for pages, area {cpu['area']:.2f} sheets, "
+                  f"{len(result.fabrication.tabless)} tab-less; CPU s: pack {cpu['pack']:.2f}, split "
+                  f"{cpu['split']:.2f}, fab {total:.1f} (unfold {cpu['unfold']:.1f} once)", flush=True)
+    finally:
+        build._unfold, build._split_for_pages, build.pack = real_unfold, real_split, real_pack
+
+
 def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "split":
+        ap = argparse.ArgumentParser(prog="bench_pack.py split")
+        ap.add_argument("mesh")
+        ap.add_argument("height")
+        ap.add_argument("keys", nargs="*")
+        ap.add_argument("--profile", default="a4-print")
+        a = ap.parse_args(sys.argv[2:])
+        split(a.mesh, a.height, a.keys, a.profile)
+        return
     if len(sys.argv) > 1 and sys.argv[1] == "capture":
         a = _capture_args("bench_pack.py capture", sys.argv[2:])
         capture(a.mesh, a.height, a.out, a.keys, a.profile)

@@ -168,7 +168,9 @@ def test_fab_json_keys_and_typed_stats(octa_fab):
     assert data["unfold_sheet"] == {"width": stats.unfold_sheet[0], "height": stats.unfold_sheet[1]}
     assert (data["unfolded_templates"], data["split_templates"], data["merged_templates"]) == \
         (stats.unfolded_templates, stats.split_templates, stats.merged_templates)
-    assert stats.unfolded_templates + stats.split_templates - stats.merged_templates == len(result.net.templates)
+    assert data["page_split_templates"] == stats.page_split_templates
+    assert stats.unfolded_templates + stats.split_templates + stats.page_split_templates - stats.merged_templates \
+        == len(result.net.templates)
     assert set(data["dropped_labels"]) == {"vertex", "edge", "template"}
     assert set(data["labels_kept"]) == {"template"}                 # vertex and edge labels are off
     share = data["labels_kept"]["template"]

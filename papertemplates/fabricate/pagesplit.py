@@ -37,6 +37,9 @@ if TYPE_CHECKING:
 #: a part of fewer faces than this is not cut off: a sliver of a piece saves no room and the
 #: tab repairs glue such templates back (``build.MERGE_MAX_FACES`` = 4)
 MIN_PART_FACES = 6
+#: sheets a round tries to empty, thinnest first (2 emptied none more on three bunny nets at 200 mm,
+#: for 25-150 % more time)
+SHEETS_TRIED = 1
 
 
 @dataclass(frozen=True)
@@ -120,22 +123,26 @@ def split_for_pages(mm: Mesh, tabbed: TabbedTemplates, outlines: list, placement
         floor = math.ceil(sum(_area(_shape(o)) for o in best.outlines) / area.mm2 - 1e-9)
         if best.sheets <= max(1, floor):
             break                       # the area needs these sheets: nothing to save
-        won, n = _empty_thinnest(mm, best, area, min_seam, steps, limit - best.tabbed.n_page_split)
-        tried += n
+        won = None
+        fill = _fills(best.outlines, best.placements, area.mm2)
+        for thin in sorted(fill, key=lambda s: (fill[s], s))[:SHEETS_TRIED]:
+            won, n = _empty_sheet(mm, best, thin, area, min_seam, steps, limit - best.tabbed.n_page_split)
+            tried += n
+            if won is not None:
+                break
         if won is None:
             break
         best = won
     return replace(best, tried=tried)
 
 
-def _empty_thinnest(mm: Mesh, state: PageSplits, area: Area, min_seam: float, steps: Steps, cuts_left: int
-                    ) -> tuple[PageSplits | None, int]:
-    """`state` with its thinnest sheet emptied into the others' room (see :func:`split_for_pages`),
-    or None; and the spots searched."""
+def _empty_sheet(mm: Mesh, state: PageSplits, thin: int, area: Area, min_seam: float, steps: Steps,
+                 cuts_left: int) -> tuple[PageSplits | None, int]:
+    """`state` with sheet `thin` emptied into the others' room (see :func:`split_for_pages`), or
+    None; and the sheets searched for room."""
     from ..layout.holes import SheetRoom
 
     fill = _fills(state.outlines, state.placements, area.mm2)
-    thin = min(fill, key=lambda s: (fill[s], s))
     tabbed, outlines = state.tabbed, list(state.outlines)
     placements = list(state.placements)
     todo = sorted((i for i, p in enumerate(placements) if p.sheet == thin),
