@@ -148,13 +148,15 @@ def _empty_sheet(mm: Mesh, state: PageSplits, thin: int, area: Area, min_seam: f
     todo = sorted((i for i, p in enumerate(placements) if p.sheet == thin),
                   key=lambda i: (-_area(_shape(outlines[i])), i))
     targets = sorted((s for s in fill if s != thin), key=lambda s: (-fill[s], s))
+    if not targets:
+        return None, 0                  # one sheet: nowhere to go
     rooms = {s: SheetRoom([p.apply(_shape(outlines[j])) for j, p in enumerate(placements) if p.sheet == s],
                           area.width, area.height, area.gap, area.origin) for s in targets}
     searched = 0
     while todo:
         i = todo.pop(0)
         spot = None
-        piece = rooms[targets[0]].turned(_shape(outlines[i])) if targets else None
+        piece = rooms[targets[0]].turned(_shape(outlines[i]))
         for s in targets:
             searched += 1
             got = rooms[s].fit(piece)
