@@ -40,6 +40,8 @@ MIN_PART_FACES = 6
 #: sheets a round tries to empty, thinnest first (2 emptied none more on three bunny nets at 200 mm,
 #: for 25-150 % more time)
 SHEETS_TRIED = 1
+#: folds a template is tried at, best first, when a cut cannot be made (no tab for its seam)
+FOLDS_TRIED = 3
 
 
 @dataclass(frozen=True)
@@ -169,16 +171,14 @@ def _empty_sheet(mm: Mesh, state: PageSplits, thin: int, area: Area, min_seam: f
             continue
         if cuts_left <= 0:
             return None, searched
-        cut = best_fold(mm, tabbed.templates[i], i, min_seam)
-        if cut is None:
+        made = None
+        for cut in best_folds(mm, tabbed.templates[i], i, min_seam, FOLDS_TRIED):
+            made = _made_cut(tabbed, outlines, cut, steps)
+            if made is not None:
+                break
+        if made is None:
             return None, searched
-        trial = steps.retab(tabbed, cut_template(list(tabbed.templates), cut))
-        if not _seam_has_tab(trial, cut.edge) or len(trial.tabless) > len(tabbed.tabless):
-            return None, searched       # the new seam must carry a tab, and no other seam lose its own
-        outs = steps.outline(trial)
-        moved = [_after_cut(j, i) for j in range(len(outlines))]
-        if any(not np.array_equal(_shape(outs[moved[j]]), _shape(outlines[j])) for j in range(len(outlines)) if j != i):
-            return None, searched       # the new tabs changed a template already placed
+        trial, outs = made
         placements = _renumbered(placements, i)
         tabbed = replace(trial, n_split=tabbed.n_split, n_merged=tabbed.n_merged, n_moved=tabbed.n_moved,
                          n_unslit=tabbed.n_unslit, n_page_split=tabbed.n_page_split + 1)
@@ -186,6 +186,21 @@ def _empty_sheet(mm: Mesh, state: PageSplits, thin: int, area: Area, min_seam: f
         cuts_left -= 1
         todo = sorted([_after_cut(j, i) for j in todo] + [i, i + 1], key=lambda j: (-_area(_shape(outlines[j])), j))
     return PageSplits(tabbed, outlines, _numbered(placements), state.sheets_before, 0), searched
+
+
+def _made_cut(tabbed: TabbedTemplates, outlines: list, cut: Cut, steps: Steps
+              ) -> tuple[TabbedTemplates, list] | None:
+    """The templates with `cut` made and their tabs placed, and their outlines; None when the new
+    seam gets no tab, another seam loses its own, or a template already placed changes outline."""
+    trial = steps.retab(tabbed, cut_template(list(tabbed.templates), cut))
+    if not _seam_has_tab(trial, cut.edge) or len(trial.tabless) > len(tabbed.tabless):
+        return None
+    outs = steps.outline(trial)
+    i = cut.template
+    moved = [_after_cut(j, i) for j in range(len(outlines))]
+    if any(not np.array_equal(_shape(outs[moved[j]]), _shape(outlines[j])) for j in range(len(outlines)) if j != i):
+        return None
+    return trial, outs
 
 
 def _fills(outlines: list, placements: list, area: float) -> dict[int, float]:
@@ -220,6 +235,13 @@ def best_fold(mm: Mesh, tpl: Template, index: int, min_seam: float) -> Cut | Non
     """The fold of `tpl` whose cut leaves the smallest larger part (by smallest enclosing
     rectangle of its faces), both parts at least :data:`MIN_PART_FACES` faces and the fold at
     least `min_seam` long; None when no fold qualifies. On a tie the fold nearer the root."""
+    got = best_folds(mm, tpl, index, min_seam, 1)
+    return got[0] if got else None
+
+
+def best_folds(mm: Mesh, tpl: Template, index: int, min_seam: float, n: int) -> list[Cut]:
+    """The `n` best folds of `tpl` in :func:`best_fold`'s order (a cut whose seam gets no tab
+    or whose tabs change another template is not made: the next is tried)."""
     import shapely
 
     tpl = growth_order(tpl)
@@ -228,19 +250,19 @@ def best_fold(mm: Mesh, tpl: Template, index: int, min_seam: float) -> Cut | Non
     sizes = inside.sum(axis=1)
     child = np.nonzero((tpl.parent >= 0) & (sizes >= MIN_PART_FACES) & (k - sizes >= MIN_PART_FACES))[0]
     if len(child) == 0:
-        return None
+        return []
     edges = _link_edges(mm, tpl, child)
     long_enough = mm.edge_length[edges] >= min_seam
     child, edges = child[long_enough], edges[long_enough]
     if len(child) == 0:
-        return None
+        return []
     corners = tpl.points.reshape(k, 6)
     parts = np.array([shapely.multipoints(corners[m].reshape(-1, 2)) for c in child
                       for m in (inside[c], ~inside[c])], dtype=object)
     boxes = shapely.area(shapely.minimum_rotated_rectangle(parts)).reshape(-1, 2)
     larger = boxes.max(axis=1)
-    best = int(np.argmin(larger))                            # the first lowest: nearer the root
-    return Cut(index, int(child[best]), int(edges[best]), float(larger[best]))
+    order = np.argsort(larger, kind="stable")[:n]           # the first lowest: nearer the root
+    return [Cut(index, int(child[b]), int(edges[b]), float(larger[b])) for b in order.tolist()]
 
 
 def cut_template(templates: list[Template], cut: Cut) -> list[Template]:
