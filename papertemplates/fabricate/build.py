@@ -655,7 +655,7 @@ def _split_for_pages(mm: Mesh, sheet: Sheet, profile: Profile, eps: float, tol: 
         return tabbed, outlines, placements
     x0, y0, x1, y1 = profile.printable
 
-    steps = Steps(retab=lambda base, local: _retab(mm, base, local, sheet, profile, eps, tol),
+    steps = Steps(retab=lambda base, local: _tab_new_seams(mm, base, local, sheet, profile, eps, tol),
                   outline=lambda t: _outlines(t.templates, t.tabs_of(), t.roles, t.ft, t.fp, mm))
     got = split_for_pages(mm, tabbed, outlines, placements, lay.page_splits, Area(x1 - x0, y1 - y0, (x0, y0), lay.gap),
                           profile.tabs.min_length, steps)
@@ -663,6 +663,22 @@ def _split_for_pages(mm: Mesh, sheet: Sheet, profile: Profile, eps: float, tol: 
         notes.append(f"{got.tabbed.n_page_split} templates cut in two along a fold (a seam with a tab) so they "
                      f"go on {got.sheets} sheets instead of {got.sheets_before} (layout.page_splits)")
     return got.tabbed, got.outlines, got.placements
+
+
+def _tab_new_seams(mm: Mesh, base: TabbedTemplates, local: list, sheet: Sheet, profile: Profile, eps: float,
+                   tol: Tolerance) -> TabbedTemplates:
+    """Roles and tabs of `local`, `base`'s templates with some cut along folds: every tab of
+    `base` kept as it is (so no outline but the cut templates' changes), tabs placed only on the
+    new seams (folds of `base`)."""
+    ft = _face_template(mm.n_faces, local)
+    fp = _face_points(mm.n_faces, local)
+    roles = edge_roles(mm, ft, fp, max(sheet.width, sheet.height), tol)
+    kept = [replace(t, seam=int(roles.seam_id[t.edge]), template=int(ft[t.face])) for t in base.tabs]
+    new = roles.seam_id[np.setdiff1d(roles.seam_edge, base.roles.seam_edge)]
+    tabs, _ = place_all_tabs(mm, roles, ft, fp, profile.tabs, eps, only=new, placed=kept)
+    has_tab = np.zeros(len(roles.seam_edge) + 1, bool)
+    has_tab[[t.seam for t in tabs]] = True
+    return TabbedTemplates(tuple(local), ft, fp, roles, tuple(tabs), tuple((np.nonzero(~has_tab[1:])[0] + 1).tolist()))
 
 
 def _placed_net(net: Net, mm: Mesh, local, placements, profile: Profile, tol: Tolerance
