@@ -62,7 +62,7 @@ class Cut:
 @dataclass(frozen=True, eq=False)
 class PageSplits:
     """What :func:`split_for_pages` gives: the tabbed templates (``n_page_split`` set), their
-    outlines and placements, the sheets before, and the repacks tried in all."""
+    outlines and placements, the sheets before, and the sheets searched for room in all."""
 
     tabbed: TabbedTemplates
     outlines: list
@@ -79,8 +79,8 @@ class PageSplits:
 class Steps:
     """The fabrication's steps the split needs (:mod:`.build`'s, so this module imports none of it).
 
-    retab : (tabbed, templates) -> the tabs of `templates`, those of templates unchanged from
-      `tabbed` kept; outline : tabbed -> the outlines of its templates (``.outer``, ``.footprint``
+    retab : (tabbed, templates) -> the tabs of `templates`, `tabbed`'s templates with some cut
+      along folds: every tab of `tabbed` kept as it is, tabs placed only on the new seams; outline : tabbed -> the outlines of its templates (``.outer``, ``.footprint``
       (n, 2) float64 mm, each in its template's frame)
     """
 
