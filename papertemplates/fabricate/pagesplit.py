@@ -80,8 +80,9 @@ class Steps:
     """The fabrication's steps the split needs (:mod:`.build`'s, so this module imports none of it).
 
     retab : (tabbed, templates) -> the tabs of `templates`, `tabbed`'s templates with some cut
-      along folds: every tab of `tabbed` kept as it is, tabs placed only on the new seams; outline : tabbed -> the outlines of its templates (``.outer``, ``.footprint``
-      (n, 2) float64 mm, each in its template's frame)
+      along folds: every tab of `tabbed` kept as it is, tabs placed only on the new seams;
+    outline : tabbed -> the outlines of its templates (``.outer``, ``.footprint`` (n, 2) float64
+      mm, each in its template's frame)
     """
 
     retab: Callable[[TabbedTemplates, list[Template]], TabbedTemplates]

@@ -18,7 +18,8 @@ from scipy import fft as sfft
 
 from .raster import rasterise
 
-#: rotations a shape is tried at (every 10 degrees; 5 degrees found the same rooms on the bunny for 1.5 times the time): a hole takes a part only at the right angle
+#: rotations a shape is tried at, every 10 degrees: a hole takes a part only at the right angle
+#: (every 5 degrees found the same rooms on the bunny for 1.5 times the time)
 TURNS = 36
 #: pixel of the grid, mm: finer than the packer's (1/160 of the longer side), as the holes are tight
 PIXEL = 1.0
