@@ -143,7 +143,10 @@ def test_nothing_happens_with_the_key_at_0_or_the_papers_strategies(bunny):
     tabbed, outlines, placements = state[5], state[6], state[7]
     for p in (replace(profile, layout=replace(profile.layout, page_splits=0)),
               replace(profile, unfold=replace(profile.unfold, strategy=1)),
-              replace(profile, unfold=replace(profile.unfold, strategy=2))):
+              replace(profile, unfold=replace(profile.unfold, strategy=2)),
+              replace(profile, unfold=replace(profile.unfold, strategy="best")),
+              replace(profile, unfold=replace(profile.unfold, time_budget=0.0)),
+              replace(profile, layout=replace(profile.layout, one_per_sheet=True))):
         got = _split(state, p)
         assert got[0] is tabbed and got[1] is outlines and got[2] is placements
 
