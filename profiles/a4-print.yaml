@@ -48,7 +48,7 @@ layout:
   one_per_sheet: false
   gap: 3mm
   rotate: true
-  page_splits: 4       # templates cut along a fold to empty a thin sheet (0: never; see docs/fabrication.md)
+  page_splits: 0       # up to this many templates cut along a fold to save a sheet (0: never; see docs/fabrication.md)
 
 outputs:
   pdf: true

@@ -177,7 +177,7 @@ class LayoutProfile:
     rotate: bool = True
     #: templates the layout may cut in two along a fold, each only when it saves a sheet
     #: (:mod:`papertemplates.fabricate.pagesplit`); 0: never
-    page_splits: int = 4
+    page_splits: int = 0
 
 
 @dataclass(frozen=True)
