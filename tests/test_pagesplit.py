@@ -68,10 +68,11 @@ def test_the_bunny_goes_on_one_sheet_fewer(bunny):
     before = max(p.sheet for p in placements) + 1
     assert (len(tabbed.templates), before) == (48, 6)
     assert len(result.fabrication.sheets) == 5
-    assert result.stats.page_split_templates == 4
-    assert len(result.net.templates) == 48 + 4
-    assert result.stats.to_json()["page_split_templates"] == 4
-    assert any("4 templates cut in two along a fold" in n and "5 sheets instead of 6" in n for n in result.notes)
+    # 5 cuts since the tabs too small for their seam id are reshaped (4 before)
+    assert result.stats.page_split_templates == 5
+    assert len(result.net.templates) == 48 + 5
+    assert result.stats.to_json()["page_split_templates"] == 5
+    assert any("5 templates cut in two along a fold" in n and "5 sheets instead of 6" in n for n in result.notes)
     # every template lies on one of the 5 sheets and every sheet holds some
     assert sorted({p.sheet for p in result.stats.placements}) == [0, 1, 2, 3, 4]
 
@@ -80,7 +81,7 @@ def test_each_new_seam_is_a_fold_cut_with_a_tab(bunny):
     profile, state, result = bunny
     before = state[5].roles
     new = sorted(set(result.roles.seam_edge.tolist()) - set(before.seam_edge.tolist()))
-    assert len(new) == 4
+    assert len(new) == 5
     assert set(before.fold_edge.tolist()) >= set(new)          # each was a fold before
     tabs = [t for s in result.fabrication.sheets for t in s.tabs]
     tabbed_edges = {t.edge for t in tabs}
@@ -152,7 +153,7 @@ def test_nothing_happens_with_the_key_at_0_or_the_papers_strategies(bunny):
 
 
 def test_too_few_cuts_allowed_keep_the_net_as_it_was(bunny):
-    """The thinnest sheet needs 4 cuts to empty: with 3 allowed nothing is kept."""
+    """The thinnest sheet needs 5 cuts to empty: with 3 allowed nothing is kept."""
     profile, state, _ = bunny
     got = _split(state, replace(profile, layout=replace(profile.layout, page_splits=3)))
     assert got[0] is state[5] and got[2] is state[7]
