@@ -989,6 +989,9 @@ def _piece_number(i: int, outline: np.ndarray, cuts: list[np.ndarray], corners: 
     cand = np.concatenate([corners.reshape(-1, 2), centre[:, 0],
                            0.5 * (corners + np.roll(corners, -1, axis=1)).reshape(-1, 2),
                            0.5 * (corners + centre).reshape(-1, 2), _grid_over(outline, _NUMBER_GRID)])
+    # a corner is shared by the faces around it, a side's middle by two faces: each spot once
+    key = np.round(cand[:, 0], 6) + 1j * np.round(cand[:, 1], 6)
+    cand = cand[np.sort(np.unique(key, return_index=True)[1])]
     grid = shapely.points(cand)
     shapely.prepare(lines)
     # on the piece and half the smallest number's height and the margin from every cut

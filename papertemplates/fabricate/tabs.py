@@ -589,8 +589,13 @@ def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
     """
     if not tabs.enabled or not placed:
         return placed, 0
-    ok = holds(np.array([t.seam for t in placed], np.int64), np.array([t.polygon for t in placed]))
-    todo = [t for t, o in zip(placed, ok) if not o]
+    # only seams long enough for the id beside the margins can carry it on any tab
+    seam_len = mesh.edge_length[roles.seam_edge]
+    could = [t for t in placed if seam_len[t.seam - 1] >= id_box(t.seam)[0] + 2.0 * margin]
+    if not could:
+        return placed, 0
+    ok = holds(np.array([t.seam for t in could], np.int64), np.array([t.polygon for t in could]))
+    todo = [t for t, o in zip(could, ok) if not o]
     if not todo:
         return placed, 0
     where = _templates_of(roles, face_template, [t.seam for t in todo])
