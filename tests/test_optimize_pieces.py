@@ -108,10 +108,13 @@ def test_fab_keeps_the_cheapest_judged_candidate_and_skips_only_hopeless_ones():
     lowest = min(c for c in judged if c is not None)
     assert judged[i] == lowest and judged[0] is not None
     for net, cost in zip(nets, judged):
+        # the search's cost travels as a typed record; the JSON's settings say the same
+        assert net.search is not None and net.search.cost == net.settings["cost"]
+        assert net.search.interrupted is False
         if cost is None:
-            assert net.settings["cost"] >= lowest
+            assert net.search.cost >= lowest
         else:
-            assert cost >= net.settings["cost"] - 5e-4      # candidate_costs are rounded to 3 decimals
+            assert cost >= net.search.cost - 5e-4      # candidate_costs are rounded to 3 decimals
     # the winner's tabs come along, so fab does not place them again
     assert [t.faces.tolist() for t in tabbed.templates] == _faces(chosen)
 
@@ -176,3 +179,26 @@ def test_strategy_1_and_2_are_not_judged():
         result = fabricate(mesh, load_profile("a4-print", [f"unfold.strategy={k}"]))
         assert "candidate" not in result.net.settings
         assert "mode" not in result.net.settings
+
+
+def test_fab_says_when_the_search_was_interrupted(monkeypatch):
+    """The search's record travels with its net: an interrupted search (Ctrl-C) gives its best
+    net to fab, which says so; an uninterrupted one gives no such note."""
+    import dataclasses
+
+    import papertemplates.optimize as optimize_mod
+    from papertemplates.unfold.net import SearchRecord
+
+    profile, _, mm0, sheet = _fab_setup("sphere56.obj")
+    mm, _ = build._clean_mesh(mm0, profile, [])
+    real = optimize_mod.optimize_candidates
+    for interrupted in (True, False):
+        def stopped(*args, **kwargs):
+            nets = real(*args, **{**kwargs, "iterations": 5, "workers": 1})
+            return tuple(dataclasses.replace(n, search=SearchRecord(n.search.cost, interrupted)) for n in nets)
+
+        monkeypatch.setattr(optimize_mod, "optimize_candidates", stopped)
+        notes: list[str] = []
+        net, _ = build._unfold(mm, sheet, profile, notes)
+        assert net.search is not None and net.search.interrupted is interrupted
+        assert any("interrupted (Ctrl-C)" in n for n in notes) is interrupted

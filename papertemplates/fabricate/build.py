@@ -96,7 +96,7 @@ def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profi
     when there was one net, so nothing was judged); the first of the lowest on a tie. The search
     scores its nets without the fabrication's tabs, so a net it ranks lower may need fewer splits
     or leave fewer seams without a tab. A candidate whose search
-    cost (``settings["cost"]``) is already above the lowest judged cost is not judged."""
+    cost (``net.search.cost``) is already above the lowest judged cost is not judged."""
     from ..optimize.pieces import mean_edge_length
 
     if len(nets) == 1:
@@ -106,7 +106,8 @@ def _fewest_pieces(mm: Mesh, nets: tuple[Net, ...], sheet: Sheet, profile: Profi
     costs: list[float | None] = []
     for net in nets:
         lowest = min((c for c in costs if c is not None), default=math.inf)
-        if net.settings.get("cost", -math.inf) >= lowest:
+        search_cost = net.search.cost if net.search is not None else None
+        if search_cost is not None and search_cost >= lowest:
             # its search cost is about a lower bound of its cost with tabs (templates, seams too
             # short for a tab): it cannot win, so its tabs are not placed
             costs.append(None)
@@ -185,7 +186,7 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
             return unfold(mesh, sheet, UnfoldOptions(strategy=1, start=u.start, angles=u.angles,
                                                      n_angles=u.n_angles)), None
         net, judged = _fewest_pieces(mesh, candidates, sheet, profile, eps, tol)
-        if net.settings.get("interrupted"):
+        if net.search is not None and net.search.interrupted:
             notes.append("the optimizer was interrupted (Ctrl-C): the best net found so far is used")
         # the search keeps no build order: number the templates so each glues onto an earlier one
         return replace(net, templates=tuple(build_order(mesh, list(net.templates)))), judged

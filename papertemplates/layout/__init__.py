@@ -273,7 +273,7 @@ def pack_net(net, gap: float | None = None, pixel: float | None = None, one_per_
     """
     import dataclasses
 
-    from ..unfold.net import Net, Template
+    from ..unfold.net import Template
 
     w, h = net.sheet.width, net.sheet.height
     if one_per_sheet:
@@ -300,4 +300,4 @@ def pack_net(net, gap: float | None = None, pixel: float | None = None, one_per_
     metrics = dataclasses.replace(net.metrics, sheets=sheets)
     settings = dict(net.settings)
     settings["layout"] = "one-per-sheet" if one_per_sheet else "packed"
-    return Net(net.mesh_name, net.n_faces, net.sheet, templates, metrics, settings, net.recovered_seeds)
+    return dataclasses.replace(net, templates=templates, metrics=metrics, settings=settings)

@@ -24,7 +24,7 @@ from ..tolerance import TOL
 from ..unfold.check import net_problems
 from ..unfold.grow import LocalTemplate, UnfoldOptions, check_faces_fit, place_on_sheet, unfold
 from ..unfold.metrics import compute_metrics
-from ..unfold.net import Net, Sheet
+from ..unfold.net import Net, SearchRecord, Sheet
 from .parallel import Outcome, run_parallel, single_outcome
 from .pieces import Context, TabRoom
 from .solution import arrays_of
@@ -192,13 +192,17 @@ def _optimize(mesh: Mesh, sheet: Sheet, budget_s: float, seed: int, objective: s
         "chosen": chosen,
         "layout": "packed" if pack else "one-per-sheet",
     }
+    cost = None
     if chosen == "search":
-        settings["cost"] = outcome.candidates[0][0].cost          # the objective's cost of the search's best
-    best = Net(net.mesh_name, net.n_faces, net.sheet, net.templates, net.metrics, settings, net.recovered_seeds)
-    return (best, *_alternatives(mesh, sheet, outcome, keep, settings))
+        cost = outcome.candidates[0][0].cost                     # the objective's cost of the search's best
+        settings["cost"] = cost
+    best = Net(net.mesh_name, net.n_faces, net.sheet, net.templates, net.metrics, settings, net.recovered_seeds,
+               SearchRecord(cost, interrupted))
+    return (best, *_alternatives(mesh, sheet, outcome, keep, settings, interrupted))
 
 
-def _alternatives(mesh: Mesh, sheet: Sheet, outcome: Outcome, keep: int, settings: dict) -> list[Net]:
+def _alternatives(mesh: Mesh, sheet: Sheet, outcome: Outcome, keep: int, settings: dict,
+                  interrupted: bool) -> list[Net]:
     """The outcome's other candidates (after the best) as one-template-per-sheet nets, those that
     pass the checks, at most ``keep - 1``."""
     out: list[Net] = []
@@ -207,7 +211,8 @@ def _alternatives(mesh: Mesh, sheet: Sheet, outcome: Outcome, keep: int, setting
             break
         net = _net_from_record(mesh, sheet, arrays_of(pieces))
         if not net_problems(mesh, net):
-            out.append(replace(net, settings={**settings, "chosen": f"search candidate {i}", "cost": score.cost}))
+            out.append(replace(net, settings={**settings, "chosen": f"search candidate {i}", "cost": score.cost},
+                               search=SearchRecord(score.cost, interrupted)))
     return out
 
 

@@ -92,6 +92,19 @@ class Metrics:
     folds: int
 
 
+@dataclass(frozen=True)
+class SearchRecord:
+    """What the optimizer's search says about a net it handed over.
+
+    cost : the search objective's cost of this net (a lower bound of its cost once its tabs are
+      placed); None when the net is not the search's own (a fallback to the paper's strategies)
+    interrupted : the search was stopped (Ctrl-C) before its budget ran out
+    """
+
+    cost: float | None
+    interrupted: bool = False
+
+
 @dataclass(frozen=True, eq=False)
 class Net:
     mesh_name: str
@@ -99,9 +112,12 @@ class Net:
     sheet: Sheet
     templates: tuple[Template, ...]
     metrics: Metrics
+    #: how the net was made, for the JSON (a record: nothing downstream reads it)
     settings: dict = field(default_factory=dict)
     #: faces the paper's queue never reached; they were seeded by the fix
     recovered_seeds: int = 0
+    #: the optimizer's word on the net; None for the paper's strategies and nets read from JSON
+    search: SearchRecord | None = None
 
     def face_points(self) -> np.ndarray:
         """(n_faces, 3, 2) float64 sheet points per mesh face (NaN where missing)."""
