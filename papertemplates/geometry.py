@@ -382,6 +382,26 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
         return points
 
 
+def convex_hull_small(points: np.ndarray) -> np.ndarray:
+    """:func:`convex_hull` of a few points (m, 2) float64, counter-clockwise, by monotone chain
+    (Qhull's set-up costs five times as much for the 10-60 points of an optimizer island's
+    outline; the vertices may start elsewhere on the ring). Points that span no area come back
+    as they are, as :func:`convex_hull` does."""
+    pts = sorted(map(tuple, points.tolist()))
+
+    def half(seq) -> list:
+        h: list = []
+        for x, y in seq:
+            while len(h) >= 2 and ((h[-1][0] - h[-2][0]) * (y - h[-2][1])
+                                   - (h[-1][1] - h[-2][1]) * (x - h[-2][0])) <= 0:
+                h.pop()
+            h.append((x, y))
+        return h
+
+    ring = half(pts)[:-1] + half(reversed(pts))[:-1]
+    return np.array(ring, dtype=np.float64) if len(ring) >= 3 else points
+
+
 # --- spatial hash -----------------------------------------------------------------------------
 # One uniform grid of square cells (side 1 / inv) over axis-aligned boxes (x0, y0, x1, y1),
 # kept in a plain dict {(ix, iy): [slot, ...]} and plain Python: the unfolding and the

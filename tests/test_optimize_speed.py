@@ -13,7 +13,7 @@ from papertemplates.config import load_profile
 from papertemplates.fabricate.build import unfolding_sheet
 from papertemplates.fabricate.scale import model_scale, scaled_mesh
 from papertemplates.fabricate.tabs import PULL_BACK, STEEP_SIDES
-from papertemplates.geometry import grid_insert, triangles_overlap
+from papertemplates.geometry import convex_hull_small, grid_insert, triangles_overlap
 from papertemplates.mesh import load_mesh
 from papertemplates.optimize import TabRoom
 from papertemplates.optimize import merge as merge_mod
@@ -178,11 +178,11 @@ def test_small_hull_keeps_the_same_corners_as_qhull():
     rng = np.random.default_rng(11)
     for n in (3, 5, 9, 20, 64):
         pts = rng.uniform(-1, 1, size=(n, 2))
-        ours, qhull = merge_mod._hull_small(pts), convex_hull(pts)
+        ours, qhull = convex_hull_small(pts), convex_hull(pts)
         assert sorted(map(tuple, ours.tolist())) == sorted(map(tuple, qhull.tolist()))
         x, y = ours[:, 0], ours[:, 1]
         assert 0.5 * (x * np.roll(y, -1) - np.roll(x, -1) * y).sum() > 0     # counter-clockwise
     square = np.array([(0, 0), (1, 0), (1, 1), (0, 1), (0.5, 0), (0.5, 0.5)], dtype=float)
-    assert sorted(map(tuple, merge_mod._hull_small(square).tolist())) == [(0, 0), (0, 1), (1, 0), (1, 1)]
+    assert sorted(map(tuple, convex_hull_small(square).tolist())) == [(0, 0), (0, 1), (1, 0), (1, 1)]
     line = np.array([(0, 0), (1, 1), (2, 2), (2, 2)], dtype=float)
-    assert merge_mod._hull_small(line) is line           # no area: the points as they are
+    assert convex_hull_small(line) is line           # no area: the points as they are

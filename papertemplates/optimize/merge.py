@@ -15,7 +15,7 @@ import random
 
 import numpy as np
 
-from ..geometry import convex_hull, find_fit_angle, grid_insert
+from ..geometry import convex_hull, convex_hull_small, find_fit_angle, grid_insert
 from ..unfold.embedding import grid_overlaps, seed_coords
 from .pieces import Context, Piece, TabRoom, tab_triangles
 
@@ -166,7 +166,7 @@ def kruskal(ctx: Context, convex: float = 0.5, concave: float = 1.0, length: flo
         _reroot(A, base, A.slot_of[fb], A.slot_of[fa])
         if allp is None:
             allp = _joined_points(A.pts, bp, c, s, tx, ty)
-        A.pts = allp if len(allp) <= 8 else (_hull_small(allp) if len(allp) <= 64 else convex_hull(allp))
+        A.pts = allp if len(allp) <= 8 else (convex_hull_small(allp) if len(allp) <= 64 else convex_hull(allp))
         A.box = around
         del islands[ib]
 
@@ -197,25 +197,6 @@ def _joined_points(a: np.ndarray, bp: np.ndarray, c: float, s: float, tx: float,
     """Points `a` (m, 2) and `bp` (n, 2) moved by rotation (c, s), translation (tx, ty): (m + n, 2)."""
     moved = np.stack([c * bp[:, 0] - s * bp[:, 1] + tx, s * bp[:, 0] + c * bp[:, 1] + ty], axis=1)
     return np.concatenate([a, moved])
-
-
-def _hull_small(points: np.ndarray) -> np.ndarray:
-    """Convex hull of a few points (m, 2) float64, counter-clockwise (monotone chain; Qhull's
-    set-up costs five times as much for the 10-60 points of an island's outline). Points that
-    span no area come back as they are, as :func:`papertemplates.geometry.convex_hull` does."""
-    pts = sorted(map(tuple, points.tolist()))
-
-    def half(seq) -> list:
-        h: list = []
-        for x, y in seq:
-            while len(h) >= 2 and ((h[-1][0] - h[-2][0]) * (y - h[-2][1])
-                                   - (h[-1][1] - h[-2][1]) * (x - h[-2][0])) <= 0:
-                h.pop()
-            h.append((x, y))
-        return h
-
-    ring = half(pts)[:-1] + half(reversed(pts))[:-1]
-    return np.array(ring, dtype=np.float64) if len(ring) >= 3 else points
 
 
 def _slits_ok(ctx: Context, A: _Island, B: _Island, new_tri, of, ia, fa, ka, fb, motion) -> bool:
