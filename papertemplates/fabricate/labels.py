@@ -547,6 +547,23 @@ def tab_options(texts: list[str], polys: np.ndarray, refs: np.ndarray, keys: np.
                    np.repeat(room.ang[:, None], Cf.shape[1], 1), Bf, ok)
 
 
+def _tab_spots(room: _TabRoom, lam: np.ndarray, polys: np.ndarray, cfg: LabelsProfile):
+    """:func:`_tab_pick` at the shares `lam` ((P,) or (t, 1, 1, P)) of each tab's room along the
+    seam, the spots before the heights across the tab."""
+    t = len(polys)
+    with np.errstate(invalid="ignore"):                                # no room: lo, hi infinite
+        X = room.lo[..., None] + lam * (room.hi - room.lo)[..., None]  # (t, S, F, P)
+    exists = room.exists[..., None] & np.isfinite(X)
+    X = np.where(exists, X, 0.0)
+    spots = X.shape[-1]
+    # spots first, then heights: (t, S, P, F) flattened to (t, S, P*F)
+    X = X.transpose(0, 1, 3, 2).reshape(t, len(room.sizes), -1)
+    exists = exists.transpose(0, 1, 3, 2).reshape(X.shape)
+    room = _TabRoom(room.sizes, room.ang, room.off, room.a, room.u, room.nrm, room.length,
+                    np.tile(room.y, (1, 1, spots)), room.lo, room.hi, room.exists)
+    return _tab_pick(room, X, exists, polys, cfg)
+
+
 #: where along its room on a tab a template number is tried (share of the room): the middle, the ends
 _NUMBER_SPOTS = np.array([0.5, 0.0, 1.0, 0.25, 0.75])
 
@@ -561,16 +578,7 @@ def tab_number_options(texts: list[str], polys: np.ndarray, refs: np.ndarray, ke
     if t == 0:
         return _empty()
     room = _tab_room(texts, polys, cfg)
-    with np.errstate(invalid="ignore"):                                # no room: lo, hi infinite
-        X = room.lo[..., None] + _NUMBER_SPOTS * (room.hi - room.lo)[..., None]   # (t, S, F, P)
-    exists = room.exists[..., None] & np.isfinite(X)
-    X = np.where(exists, X, 0.0)
-    # spots first, then heights: (t, S, P, F) flattened to (t, S, P*F)
-    X = X.transpose(0, 1, 3, 2).reshape(t, len(room.sizes), -1)
-    exists = exists.transpose(0, 1, 3, 2).reshape(X.shape)
-    room = _TabRoom(room.sizes, room.ang, room.off, room.a, room.u, room.nrm, room.length,
-                    np.tile(room.y, (1, 1, len(_NUMBER_SPOTS))), room.lo, room.hi, room.exists)
-    Cf, Sf, Bf, ok = _tab_pick(room, X, exists, polys, cfg)
+    Cf, Sf, Bf, ok = _tab_spots(room, _NUMBER_SPOTS, polys, cfg)
     return Options(list(texts), ["template"] * t, np.full(t, -1, np.int64), np.asarray(refs, np.int64),
                    np.full(t, -1), np.asarray(keys, np.int64), np.full(t, -10), Cf[..., 0], Cf[..., 1], Sf,
                    np.repeat(room.ang[:, None], Cf.shape[1], 1), Bf, ok)
@@ -596,16 +604,7 @@ def tab_corner_options(texts: list[str], polys: np.ndarray, sides: np.ndarray, r
     end = np.linalg.norm(polys[:, 1] - at, axis=-1) < np.linalg.norm(polys[:, 0] - at, axis=-1)
     at_end = end[:, None, None, None]
     lam = np.where(at_end, 1.0 - _TAB_ENDS, _TAB_ENDS)                 # (t, 1, 1, E)
-    with np.errstate(invalid="ignore"):                                # no room: lo, hi infinite
-        X = room.lo[..., None] + lam * (room.hi - room.lo)[..., None]  # (t, S, F, E)
-    exists = room.exists[..., None] & np.isfinite(X)
-    X = np.where(exists, X, 0.0)
-    # ends first, then heights: (t, S, E, F) flattened to (t, S, E*F)
-    X = X.transpose(0, 1, 3, 2).reshape(t, len(room.sizes), -1)
-    exists = exists.transpose(0, 1, 3, 2).reshape(X.shape)
-    room = _TabRoom(room.sizes, room.ang, room.off, room.a, room.u, room.nrm, room.length,
-                    np.tile(room.y, (1, 1, len(_TAB_ENDS))), room.lo, room.hi, room.exists)
-    Cf, Sf, Bf, ok = _tab_pick(room, X, exists, polys, cfg)
+    Cf, Sf, Bf, ok = _tab_spots(room, lam, polys, cfg)
     ok &= np.linalg.norm(Cf - at[:, None], axis=-1) <= np.linalg.norm(Cf - other[:, None], axis=-1)
     return Options(list(texts), ["vertex"] * t, np.full(t, -1, np.int64), np.asarray(refs, np.int64),
                    np.full(t, -1), np.asarray(keys, np.int64), np.full(t, 3), Cf[..., 0], Cf[..., 1], Sf,

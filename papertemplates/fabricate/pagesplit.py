@@ -29,7 +29,7 @@ import numpy as np
 
 from ..mesh import Mesh
 from ..unfold.net import Template
-from .refine import growth_order
+from .refine import growth_order, take_faces
 
 if TYPE_CHECKING:
     from .build import TabbedTemplates
@@ -272,7 +272,8 @@ def cut_template(templates: list[Template], cut: Cut) -> list[Template]:
     ``sheet`` renumbered to its position, as the tab repairs number them."""
     tpl = growth_order(templates[cut.template])
     branch = _subtrees(tpl.parent)[cut.child]
-    pieces = templates[:cut.template] + [_take(tpl, ~branch), _take(tpl, branch)] + templates[cut.template + 1:]
+    halves = [take_faces(tpl, ~branch), take_faces(tpl, branch)]
+    pieces = templates[:cut.template] + halves + templates[cut.template + 1:]
     return [Template(t.faces, t.points, t.parent, i, t.rotation) for i, t in enumerate(pieces)]
 
 
@@ -293,15 +294,6 @@ def _link_edges(mm: Mesh, tpl: Template, child: np.ndarray) -> np.ndarray:
     pf = tpl.faces[tpl.parent[child]]
     side = np.argmax(mm.neighbor[f] == pf[:, None], axis=1)
     return mm.face_edges[f, side].astype(np.int64)
-
-
-def _take(tpl: Template, keep: np.ndarray) -> Template:
-    """The faces of `tpl` where `keep`, parent links renumbered (the link out becomes -1)."""
-    new_pos = np.full(len(keep), -1, np.int64)
-    new_pos[keep] = np.arange(int(keep.sum()))
-    par = tpl.parent[keep]
-    par = np.where(par >= 0, new_pos[np.maximum(par, 0)], -1)
-    return Template(tpl.faces[keep], tpl.points[keep], par, tpl.sheet, tpl.rotation)
 
 
 def _seam_has_tab(tabbed: TabbedTemplates, edge: int) -> bool:

@@ -92,7 +92,7 @@ def _split_one(tpl: Template, pairs: list[tuple[int, int]]) -> list[Template]:
     for r in order:
         keep = root_of == r
         if keep.any():
-            pieces.append(_take(tpl, keep))
+            pieces.append(take_faces(tpl, keep))
     return pieces
 
 
@@ -210,7 +210,7 @@ def _subtree_sizes(parent: list[int], alive: list[bool]) -> list[int]:
     return size
 
 
-def _take(tpl: Template, keep: np.ndarray) -> Template:
+def take_faces(tpl: Template, keep: np.ndarray) -> Template:
     """The faces of `tpl` where `keep`, with parent links renumbered (cut links become -1)."""
     new_pos = np.full(len(keep), -1, np.int64)
     new_pos[keep] = np.arange(int(keep.sum()))
@@ -529,7 +529,7 @@ def _hang(tpl: Template, branch: list[int], side: int, host: Template | None, on
     that face's side `other_side`; None where they overlap the host or it no longer fits the sheet."""
     keep = np.ones(len(tpl.faces), bool)
     keep[branch] = False
-    rest = _take(tpl, keep)
+    rest = take_faces(tpl, keep)
     host = rest if host is None else host
     q = int(np.nonzero(host.faces == onto)[0][0])
     p = branch[0]

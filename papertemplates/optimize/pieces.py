@@ -89,6 +89,14 @@ def tab_triangles(c, k: int, room: TabRoom) -> list[tuple[tuple, tuple]]:
     return out
 
 
+def sides_coincide(coords, m: int, c, jj: int, eps: float) -> bool:
+    """Whether side `m` of a laid-flat face (six floats `coords`) lies on side `jj` of its
+    neighbour's `c`, end to end within `eps` (the two faces close flat there: a fold)."""
+    m1, j1 = (m + 1) % 3, (jj + 1) % 3
+    return (abs(coords[2 * m] - c[2 * j1]) <= eps and abs(coords[2 * m + 1] - c[2 * j1 + 1]) <= eps
+            and abs(coords[2 * m1] - c[2 * jj]) <= eps and abs(coords[2 * m1 + 1] - c[2 * jj + 1]) <= eps)
+
+
 @dataclass(frozen=True)
 class Priority:
     """Weights of the candidate score (higher score joins first).
@@ -304,9 +312,7 @@ class Piece:
                 continue
             c = self.tri[q]
             jj = rows[m]
-            m1, j1 = (m + 1) % 3, (jj + 1) % 3
-            if (abs(coords[2 * m] - c[2 * j1]) <= eps and abs(coords[2 * m + 1] - c[2 * j1 + 1]) <= eps
-                    and abs(coords[2 * m1] - c[2 * jj]) <= eps and abs(coords[2 * m1 + 1] - c[2 * jj + 1]) <= eps):
+            if sides_coincide(coords, m, c, jj, eps):
                 continue                          # closes flat: a fold
             if not (self._tab_fits(room, coords, m, -1, None) or self._tab_fits(room, c, jj, q, coords)):
                 return False

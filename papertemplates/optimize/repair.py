@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .pieces import Piece
+from .pieces import Piece, sides_coincide
 from .solution import Solution
 
 #: mean edge lengths one seam too short for a tab costs when a repair weighs it against the
@@ -38,11 +38,7 @@ def _folds_of(piece: Piece, slot: int):
         q = piece.slot_of.get(row[m], -1) if row[m] >= 0 else -1
         if q < 0:
             continue
-        c = piece.tri[q]
-        jj = rows[m]
-        m1, j1 = (m + 1) % 3, (jj + 1) % 3
-        if (abs(coords[2 * m] - c[2 * j1]) <= eps and abs(coords[2 * m + 1] - c[2 * j1 + 1]) <= eps
-                and abs(coords[2 * m1] - c[2 * jj]) <= eps and abs(coords[2 * m1 + 1] - c[2 * jj + 1]) <= eps):
+        if sides_coincide(coords, m, piece.tri[q], rows[m], eps):
             yield q
 
 
