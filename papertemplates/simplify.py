@@ -1343,22 +1343,11 @@ class _Collapser:
         at = rows == x
         trial[:, at] = cand[:, None, :]
         gain = _inradius(trial.reshape(-1, 3, 3)).reshape(len(cand), len(ring)).min(axis=1)
-        old_n = _unit_normals(tri)
-        for i in np.argsort(-gain, kind="stable")[:tries].tolist():
-            if gain[i] <= MOVE_GAIN * here:
-                break
-            t = trial[i]
-            if not self._admissible(t, old_n, float(_min_angles(tri).min())):
-                continue
-            got = self._reassign(ring, ring, t)
-            if got is None:
-                continue
-            self.v[x] = cand[i]
-            self._commit_members(ring, got)
-            self.dirty[ring] = True
-            self.moves += 1
-            return True
-        return False
+        best = np.argsort(-gain, kind="stable")[:tries].tolist()
+        if not self._relocate(x, ring, tri, trial, cand, [i for i in best if gain[i] > MOVE_GAIN * here]):
+            return False
+        self.moves += 1
+        return True
 
     def smooth(self, x: int) -> bool:
         """Move vertex `x` part of the way (:data:`SMOOTH_STEPS`) towards the area-weighted centre of
@@ -1390,12 +1379,21 @@ class _Collapser:
         trial[:, rows == x] = cand[:, None, :]
         here = float(_inradius(tri).min())
         gain = _inradius(trial.reshape(-1, 3, 3)).reshape(len(cand), len(ring)).min(axis=1)
+        if not self._relocate(x, ring, tri, trial, cand, [i for i in range(len(cand)) if gain[i] >= here]):
+            return False
+        self.smooths += 1
+        return True
+
+    def _relocate(self, x: int, ring: list, tri: np.ndarray, trial: np.ndarray, cand: np.ndarray,
+                  order: list[int]) -> bool:
+        """Put vertex `x` at the first of the candidate positions `cand` (c, 3) in `order` whose
+        faces (`trial` (c, r, 3, 3), the `ring` of faces round `x` now at `tri` (r, 3, 3)) turn
+        over nowhere, make no new needle and keep the bound; whether one did."""
         old_n = _unit_normals(tri)
-        for i in range(len(cand)):
-            if gain[i] < here:
-                continue
+        least = float(_min_angles(tri).min())
+        for i in order:
             t = trial[i]
-            if not self._admissible(t, old_n, float(_min_angles(tri).min())):
+            if not self._admissible(t, old_n, least):
                 continue
             got = self._reassign(ring, ring, t)
             if got is None:
@@ -1403,7 +1401,6 @@ class _Collapser:
             self.v[x] = cand[i]
             self._commit_members(ring, got)
             self.dirty[ring] = True
-            self.smooths += 1
             return True
         return False
 

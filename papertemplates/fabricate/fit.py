@@ -67,15 +67,7 @@ def corners_kept(tri: np.ndarray, vertex_ids: np.ndarray, cfg: LabelsProfile,
     for s in range(0, k, chunk):
         flat = flat_triangles(tri[s:s + chunk])
         m = len(flat)
-        local = np.arange(m)
-        corners = vertex_options(flat, local, np.asarray(vertex_ids[s:s + chunk], np.int64), cfg)
-        parts = []
-        for j, sides in enumerate(variants):
-            if sides:
-                parts.append(edge_options([seam_text or ""] * m, local * nv + j, flat, np.full(m, sides[0]),
-                                          np.zeros(m, np.int64), cfg))
-            parts.append(replace(corners, key=corners.key * nv + j))   # each variant placed on its own
-        opts = Options.concat(parts)
+        opts = _variant_options(flat, vertex_ids[s:s + chunk], cfg, seam_text or "", variants)
         _, lost = choose(opts, 0.5 * cfg.margin, cfg.min_size)
         is_corner = opts.corner[lost] >= 0
         lost_c = np.bincount(opts.key[lost][is_corner], minlength=m * nv).reshape(m, nv)
@@ -96,20 +88,28 @@ def corner_room(tri: np.ndarray, vertex_ids: np.ndarray, cfg: LabelsProfile, sea
     chunk = max(1, _CHUNK // nv)
     for s in range(0, k, chunk):
         flat = flat_triangles(tri[s:s + chunk])
-        m = len(flat)
-        local = np.arange(m)
-        corners = vertex_options(flat, local, np.asarray(vertex_ids[s:s + chunk], np.int64), cfg)
-        parts = []
-        for j, sides in enumerate(variants):
-            if sides:
-                parts.append(edge_options([seam_text] * m, local * nv + j, flat, np.full(m, sides[0]),
-                                          np.zeros(m, np.int64), cfg))
-            parts.append(replace(corners, key=corners.key * nv + j))
-        opts = Options.concat(parts)
+        opts = _variant_options(flat, vertex_ids[s:s + chunk], cfg, seam_text, variants)
         _, lost = choose(opts, 0.5 * cfg.margin, cfg.min_size)
         lost = lost[opts.corner[lost] >= 0]
         out[s + opts.key[lost] // nv, opts.corner[lost]] = False
     return out
+
+
+def _variant_options(flat: np.ndarray, vertex_ids: np.ndarray, cfg: LabelsProfile, seam_text: str,
+                     variants: list) -> Options:
+    """The corner labels of faces `flat` (m, 3, 2) laid flat, once per variant (a tuple of the one
+    side whose seam id `seam_text` goes beside them, or () for none), each variant keyed apart
+    (face * len(variants) + variant) so each is placed on its own."""
+    m, nv = len(flat), len(variants)
+    local = np.arange(m)
+    corners = vertex_options(flat, local, np.asarray(vertex_ids, np.int64), cfg)
+    parts = []
+    for j, sides in enumerate(variants):
+        if sides:
+            parts.append(edge_options([seam_text] * m, local * nv + j, flat, np.full(m, sides[0]),
+                                      np.zeros(m, np.int64), cfg))
+        parts.append(replace(corners, key=corners.key * nv + j))
+    return Options.concat(parts)
 
 
 def point_share(faces: np.ndarray, room: np.ndarray) -> float:
