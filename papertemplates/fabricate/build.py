@@ -383,17 +383,15 @@ def _tabs_for_ids(mm: Mesh, tabbed: TabbedTemplates, profile: Profile, eps: floa
         off = box_offsets(text_width(text, cfg.min_size), cfg.min_size, 0.0, reads_upside_down(text))
         return float(np.ptp(off[:, 0])), float(np.ptp(off[:, 1]))
 
-    tabs, _ = room_for_ids(mm, tabbed.roles, tabbed.ft, tabbed.fp, profile.tabs, eps, list(tabbed.tabs), id_box,
-                           cfg.margin, holds)
+    tabs = room_for_ids(mm, tabbed.roles, tabbed.ft, tabbed.fp, profile.tabs, eps, list(tabbed.tabs), id_box,
+                        cfg.margin, holds)
     return replace(tabbed, tabs=tuple(tabs))
 
 
 def _tab_net(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance
              ) -> TabbedTemplates:
     """Roles and tabs of `local` as they stand."""
-    ft = _face_template(mm.n_faces, local)
-    fp = _face_points(mm.n_faces, local)          # (f, 3, 2) mm, each template in its own frame
-    roles = edge_roles(mm, ft, fp, max(sheet.width, sheet.height), tol)
+    ft, fp, roles = _frames(mm, local, sheet, tol)
     # the greedy leaves short seams where a neighbour's big tab took the room: those reshaped
     tabs, tabless = place_all_tabs(mm, roles, ft, fp, profile.tabs, eps)
     return TabbedTemplates(tuple(local), ft, fp, roles, tuple(tabs), tuple(tabless))
@@ -405,9 +403,7 @@ def _retab(mm: Mesh, base: TabbedTemplates, local: list, sheet: Sheet, profile: 
     that stayed as they were are kept, only the seams touching a changed template get theirs
     anew (around the kept ones). A valid placement, like :func:`_tab_net`'s, for a fraction of
     its time; it need not be the one :func:`_tab_net` would give."""
-    ft = _face_template(mm.n_faces, local)
-    fp = _face_points(mm.n_faces, local)
-    roles = edge_roles(mm, ft, fp, max(sheet.width, sheet.height), tol)
+    ft, fp, roles = _frames(mm, local, sheet, tol)
     new_index = _same_templates(base.templates, local)                    # old index -> new index
     kept = [replace(t, seam=int(roles.seam_id[t.edge]), template=new_index[t.template])
             for t in base.tabs if t.template in new_index]
@@ -418,7 +414,20 @@ def _retab(mm: Mesh, base: TabbedTemplates, local: list, sheet: Sheet, profile: 
     has_tab[[t.seam for t in kept]] = True
     todo = touching[~has_tab[touching]]
     tabs, _ = place_all_tabs(mm, roles, ft, fp, profile.tabs, eps, only=todo, placed=kept)
-    has_tab[:] = False
+    return _with_tabs(local, ft, fp, roles, tabs)
+
+
+def _frames(mm: Mesh, local: list, sheet: Sheet, tol: Tolerance) -> tuple[np.ndarray, np.ndarray, EdgeRoles]:
+    """Each face's template (f,) int64, its corners (f, 3, 2) mm in its template's frame, and the
+    folds and seams of the templates `local`."""
+    ft = _face_template(mm.n_faces, local)
+    fp = _face_points(mm.n_faces, local)
+    return ft, fp, edge_roles(mm, ft, fp, max(sheet.width, sheet.height), tol)
+
+
+def _with_tabs(local: list, ft: np.ndarray, fp: np.ndarray, roles: EdgeRoles, tabs: list) -> TabbedTemplates:
+    """The templates with `tabs`; the seams none of them is on are the tab-less ones."""
+    has_tab = np.zeros(len(roles.seam_edge) + 1, bool)
     has_tab[[t.seam for t in tabs]] = True
     return TabbedTemplates(tuple(local), ft, fp, roles, tuple(tabs), tuple((np.nonzero(~has_tab[1:])[0] + 1).tolist()))
 
@@ -694,15 +703,11 @@ def _tab_new_seams(mm: Mesh, base: TabbedTemplates, local: list, sheet: Sheet, p
     """Roles and tabs of `local`, `base`'s templates with some cut along folds: every tab of
     `base` kept as it is (so no outline but the cut templates' changes), tabs placed only on the
     new seams (folds of `base`)."""
-    ft = _face_template(mm.n_faces, local)
-    fp = _face_points(mm.n_faces, local)
-    roles = edge_roles(mm, ft, fp, max(sheet.width, sheet.height), tol)
+    ft, fp, roles = _frames(mm, local, sheet, tol)
     kept = [replace(t, seam=int(roles.seam_id[t.edge]), template=int(ft[t.face])) for t in base.tabs]
     new = roles.seam_id[np.setdiff1d(roles.seam_edge, base.roles.seam_edge)]
     tabs, _ = place_all_tabs(mm, roles, ft, fp, profile.tabs, eps, only=new, placed=kept)
-    has_tab = np.zeros(len(roles.seam_edge) + 1, bool)
-    has_tab[[t.seam for t in tabs]] = True
-    return TabbedTemplates(tuple(local), ft, fp, roles, tuple(tabs), tuple((np.nonzero(~has_tab[1:])[0] + 1).tolist()))
+    return _with_tabs(local, ft, fp, roles, tabs)
 
 
 def _placed_net(net: Net, mm: Mesh, local, placements, profile: Profile, tol: Tolerance
@@ -779,15 +784,13 @@ def _sheets(mm: Mesh, profile: Profile, tabbed: TabbedTemplates, outlines, place
         strokes: list[Stroke] = []
         fills: list[Fill] = []
         fab_templates = []
-        inner_cuts: dict[int, list[np.ndarray]] = {}            # each template's slits and holes
+        cuts_of: dict[int, list[np.ndarray]] = {}               # each template's cut paths, closed ones closed
         for i in members:
             pl, o = placements[i], outlines[i]
             for path, closed in o.cuts:
                 placed_path = _transform(path, pl.rotation, pl.offset)
                 strokes.append(Stroke(placed_path, closed, drawing.CUT))
-                if path is not o.outer:
-                    inner_cuts.setdefault(i, []).append(np.vstack([placed_path, placed_path[:1]]) if closed
-                                                        else placed_path)
+                cuts_of.setdefault(i, []).append(np.vstack([placed_path, placed_path[:1]]) if closed else placed_path)
             att = tuple((b, tuple(sorted(seams))) for b, seams in sorted(attaches[i].items()))
             fab_templates.append(FabTemplate(i, local[i].faces.copy(), placed_pts[local[i].faces],
                                              _transform(o.outer, pl.rotation, pl.offset), att))
@@ -804,9 +807,8 @@ def _sheets(mm: Mesh, profile: Profile, tabbed: TabbedTemplates, outlines, place
         labels = _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_placed, tab_on_side,
                                dropped)
         if profile.labels.template:
-            pieces = {t.index: (t.outline, inner_cuts.get(t.index, []), t.points) for t in fab_templates}
-            labels.extend(_numbers_off_faces(members, local, tab_on_side, tab_placed, pieces, labels,
-                                             profile.labels, dropped))
+            pieces = {t.index: (t.outline, cuts_of.get(t.index, []), t.points) for t in fab_templates}
+            labels.extend(_numbers_off_faces(members, tabs, tab_placed, pieces, labels, profile.labels, dropped))
         reg = origin = None
         if profile.registration.marks:
             m_strokes, m_fills, reg = registration_marks(W, H, profile.registration)
@@ -929,22 +931,23 @@ def _sheet_labels(mm, profile, roles, members, local, placed_pts, tabs, tab_plac
     return labels
 
 
-def _numbers_off_faces(members: list[int], local, tab_on_side, tab_placed, pieces: dict, labels: list[Label],
-                       cfg, dropped: dict[str, list]) -> list[Label]:
+def _numbers_off_faces(members: list[int], tabs, tab_placed, pieces: dict, labels: list[Label], cfg,
+                       dropped: dict[str, list]) -> list[Label]:
     """Template numbers of this sheet's templates that no face holds (in ``dropped["template"]``),
     placed where else the piece has room: on one of its tabs, else anywhere on the piece across its
     folds (never across a cut). A person needs the number to find the piece the build order names,
     before gluing, so the tabs and the folds are fair places for it. Removes the templates it
     numbers from ``dropped["template"]``; returns the labels.
 
-    pieces : template -> (outline (k, 2) mm on the sheet, its other cut paths (m, 2): slits, holes,
-      its faces' corners (f, 3, 2) mm on the sheet)"""
+    tabs, tab_placed : every tab of the net, in its template's frame and on the sheet
+    pieces : template -> (outline (k, 2) mm on the sheet, its cut paths (m, 2) (the outer one,
+      slits, holes), its faces' corners (f, 3, 2) mm on the sheet)"""
     missing = sorted(set(members) & set(dropped["template"]))
     if not missing:
         return []
     gap = 0.5 * cfg.margin
     taken = _Boxes(np.array([label_box(lab) for lab in labels]).reshape(-1, 4, 2))
-    out = _tab_template_numbers(missing, local, tab_on_side, tab_placed, taken, cfg, gap)
+    out = _tab_template_numbers(missing, tabs, tab_placed, taken, cfg, gap)
     for i in sorted(set(missing) - {lab.ref for lab in out}):
         outline, cuts, corners = pieces[i]
         lab = _piece_number(i, outline, cuts, corners, taken, cfg, gap)
@@ -974,8 +977,8 @@ class _Boxes:
 
 def _piece_number(i: int, outline: np.ndarray, cuts: list[np.ndarray], corners: np.ndarray, taken: _Boxes, cfg,
                   gap: float) -> Label | None:
-    """Template `i`'s number anywhere on its piece (outline (k, 2) mm on the sheet; `cuts` its
-    slits and holes; `corners` (f, 3, 2) its faces' corners), the margin clear of every cut and
+    """Template `i`'s number anywhere on its piece (outline (k, 2) mm on the sheet; `cuts` its cut
+    paths; `corners` (f, 3, 2) its faces' corners), the margin clear of every cut and
     `gap` clear of the `taken` labels: upright, as large as ``labels.template_size`` allows down to
     ``labels.min_size``, centred where the piece is roomiest first. The spots tried are its faces'
     corners (where faces fan around a vertex the piece is widest), their centres, the middles of
@@ -1006,8 +1009,7 @@ def _piece_number(i: int, outline: np.ndarray, cuts: list[np.ndarray], corners: 
     text, amb = str(i + 1), reads_upside_down(str(i + 1))
     top = max(cfg.template_size, cfg.size)
     for size in np.unique(np.round(np.linspace(top, min(cfg.min_size, top), 7), 6))[::-1]:
-        # the deepest spots that are deep enough for this size (a few dozen say where it fits)
-        deep = min(int(np.searchsorted(-depth, -(cfg.margin + 0.5 * size), side="right")), _NUMBER_TRIES)
+        deep = int(np.searchsorted(-depth, -(cfg.margin + 0.5 * size), side="right"))   # deep enough spots
         if not deep:
             continue
         boxes = box_corners(spots[:deep, 0], spots[:deep, 1], text_width(text, size), size, 0.0, amb)  # (m, 4, 2)
@@ -1022,8 +1024,6 @@ def _piece_number(i: int, outline: np.ndarray, cuts: list[np.ndarray], corners: 
 
 #: spots of a coarse grid over a piece also tried for its number (its tabs' room is part of the piece)
 _NUMBER_GRID = 100
-#: at most this many spots, the deepest, are tried at each size
-_NUMBER_TRIES = 10**6
 
 
 def _grid_over(points: np.ndarray, n: int) -> np.ndarray:
@@ -1034,18 +1034,16 @@ def _grid_over(points: np.ndarray, n: int) -> np.ndarray:
     return np.stack([gx.ravel(), gy.ravel()], axis=1)
 
 
-def _tab_template_numbers(missing: list[int], local, tab_on_side, tab_placed, taken: _Boxes, cfg,
-                          gap: float) -> list[Label]:
+def _tab_template_numbers(missing: list[int], tabs, tab_placed, taken: _Boxes, cfg, gap: float) -> list[Label]:
     """Template numbers that no face of their template holds, on one of the template's tabs
     instead (text along the seam, the longest tab first, clear by `gap` of the `taken` labels,
     which it extends). The tab is part of the piece until it is glued, which is when the number
     is read. Returns the labels placed."""
-    template_of = {int(f): i for i in missing for f in local[i].faces}
+    wanted = set(missing)
     tabs_of: dict[int, list[int]] = {}
-    for (f, _), t in tab_on_side.items():
-        i = template_of.get(int(f))
-        if i is not None:
-            tabs_of.setdefault(i, []).append(int(t))
+    for k, t in enumerate(tabs):
+        if t.template in wanted:
+            tabs_of.setdefault(t.template, []).append(k)
     rows = [(i, t) for i in missing
             for t in sorted(tabs_of.get(i, []), key=lambda t: -tab_size(tab_placed[t].polygon)[0])]
     if not rows:

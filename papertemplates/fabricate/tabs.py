@@ -570,7 +570,7 @@ def free_tabless(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
 
 def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
                  tabs: TabsProfile, eps: float, placed: list[LocalTab], id_box, margin: float, holds
-                 ) -> tuple[list[LocalTab], int]:
+                 ) -> list[LocalTab]:
     """Tabs too small for their seam id reshaped to one that holds it, where one fits.
 
     The seam id on the tab is what tells the person where the tab goes; a short seam's tab at
@@ -585,25 +585,27 @@ def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
     margin : mm the box keeps from the tab's sides
     holds : callable(seams (n,) int64, polygons (n, 4, 2) float64 mm) -> (n,) bool, whether a tab
       holds its seam's id (the label placer's own test; the box test above only picks candidates)
-    Returns (tabs sorted by seam, how many were reshaped).
+    Returns the tabs sorted by seam.
     """
     if not tabs.enabled or not placed:
-        return placed, 0
+        return placed
     # only seams long enough for the id beside the margins can carry it on any tab
     seam_len = mesh.edge_length[roles.seam_edge]
-    could = [t for t in placed if seam_len[t.seam - 1] >= id_box(t.seam)[0] + 2.0 * margin]
+    box = {t.seam: id_box(t.seam) for t in placed}
+    could = [t for t in placed if seam_len[t.seam - 1] >= box[t.seam][0] + 2.0 * margin]
     if not could:
-        return placed, 0
+        return placed
     ok = holds(np.array([t.seam for t in could], np.int64), np.array([t.polygon for t in could]))
     todo = [t for t, o in zip(could, ok) if not o]
     if not todo:
-        return placed, 0
+        return placed
     where = _templates_of(roles, face_template, [t.seam for t in todo])
     room = _Room(mesh, roles, face_template, face_points, tabs, eps, placed, where)
     slot = {id(t): k for k, t in room.tab_at.items()}
     under = _partner_corners(mesh, roles).tolist()
-    done = sum(room.hold_id(slot[id(t)], id_box(t.seam), margin, holds, under) for t in todo)
-    return sorted(room.live(), key=lambda t: t.seam), done
+    for t in todo:
+        room.hold_id(slot[id(t)], box[t.seam], margin, holds, under)
+    return sorted(room.live(), key=lambda t: t.seam)
 
 
 def _box_fits(shape: tuple, length: float, box: tuple[float, float], margin: float) -> bool:

@@ -112,7 +112,7 @@ class Net:
     sheet: Sheet
     templates: tuple[Template, ...]
     metrics: Metrics
-    #: how the net was made, for the JSON (a record: nothing downstream reads it)
+    #: how the net was made, as the JSON and `optimize`'s report give it (fab reads `search`)
     settings: dict = field(default_factory=dict)
     #: faces the paper's queue never reached; they were seeded by the fix
     recovered_seeds: int = 0
