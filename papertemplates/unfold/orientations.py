@@ -86,12 +86,6 @@ class OrientationTracker:
     def thetas(self) -> list[float]:
         return [math.atan2(s, c) % math.pi for c, s in zip(self.cos, self.sin)]
 
-    def _holds(self, i: int, x: float, y: float) -> bool:
-        c, s = self.cos[i], self.sin[i]
-        pu, pv = x * c + y * s, y * c - x * s
-        return (max(self.umax[i], pu) - min(self.umin[i], pu) <= self.w + self.slack
-                and max(self.vmax[i], pv) - min(self.vmin[i], pv) <= self.h + self.slack)
-
     def _small(self, x0: float, y0: float, x1: float, y1: float) -> bool:
         """Whether no orientation can fail for points in the box (x0, y0, x1, y1): every extent
         is at most the box's diagonal, and a projection's rounding is far below 1e-9 of the
@@ -101,6 +95,7 @@ class OrientationTracker:
             if v > big:
                 big = v
         return math.hypot(x1 - x0, y1 - y0) + 1e-9 * big < self._reach
+
     def _grown(self, x: float, y: float) -> tuple:
         """The points' box with (x, y) in it."""
         x0, y0, x1, y1 = self._box
@@ -111,7 +106,8 @@ class OrientationTracker:
         if self.feasible and self._small(*self._grown(x, y)):
             return True
         self._catch_up()
-        # :meth:`_holds` inlined on local names: the optimizer's growth asks this per candidate
+        # whether orientation i still holds the point, on local names: the optimizer's growth asks
+        # this per candidate
         w, h = self.w + self.slack, self.h + self.slack
         cos, sin, umin, umax, vmin, vmax = self.cos, self.sin, self.umin, self.umax, self.vmin, self.vmax
         for i in self.feasible:
