@@ -365,7 +365,7 @@ class Piece:
 SHORT_BONUS = 100.0
 
 
-def _side_to(nb, g: int, f: int) -> int:
+def side_to(nb, g: int, f: int) -> int:
     """The side of face g that it shares with face f."""
     row = nb[g]
     return 0 if row[0] == f else (1 if row[1] == f else 2)
@@ -487,7 +487,7 @@ def grow_region(ctx: Context, free: bytearray, prio: Priority, rng: random.Rando
             if since != len(piece.tri):
                 if not piece.tracker.accepts(px, py) or piece.overlaps(coords, fslot, since):
                     continue
-                if ctx.tabs is not None and not piece.slits_ok(g, coords, _side_to(nb, g, piece.order[fslot])):
+                if ctx.tabs is not None and not piece.slits_ok(g, coords, side_to(nb, g, piece.order[fslot])):
                     continue
             piece.add(g, coords, px, py, fslot)
             taken(g)

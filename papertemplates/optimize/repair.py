@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .pieces import Piece, sides_coincide
+from .pieces import Piece, side_to, sides_coincide
 from .solution import Solution
 
 #: mean edge lengths one seam too short for a tab costs when a repair weighs it against the
@@ -88,11 +88,6 @@ def _cost(sol: Solution, weight: float, per_template: float) -> float:
     return sol.boundary + sol.ctx.mean_len * (per_template * sol.templates + weight * sol.short_seams)
 
 
-def _side(ctx, g: int, f: int) -> int:
-    row = ctx.nb[g]
-    return 0 if row[0] == f else (1 if row[1] == f else 2)
-
-
 def move_face(sol: Solution, g: int, f: int) -> bool:
     """Move face g out of its template into face f's template, joined across the side they
     share, inside a transaction the caller opened. Faces of g's template that only g joined
@@ -105,7 +100,7 @@ def move_face(sol: Solution, g: int, f: int) -> bool:
     if q == p or q < 0 or p < 0:
         return False
     target = sol.pieces[p]
-    j = _side(ctx, g, f)
+    j = side_to(ctx.nb, g, f)
     got = target.try_join(g, j, f, ctx.nbs[g][j])
     if got is None:
         return False
