@@ -31,9 +31,9 @@ def register(sub) -> None:
                    help="send the cut job to the cutter on this port (usb://silhouette, a tty, rfc2217:// or "
                         "socket:// URL; 'papertemplates ports' lists them)")
     p.add_argument("--faces", metavar="N|auto",
-                   help="simplify the mesh to N faces before unfolding, or auto: the most faces at which "
-                        "99 %% of the faces have room for their corner labels (sets model.faces); writes "
-                        "<name>-simplified.obj")
+                   help="simplify the mesh to N faces before unfolding, or auto: the most faces whose "
+                        "corner labels have room at this size (98 %%), within 1 %% of the shape where the "
+                        "labels allow it (sets model.faces; docs/fabrication.md); writes <name>-simplified.obj")
     p.set_defaults(run=run)
 
 
