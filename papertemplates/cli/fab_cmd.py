@@ -11,7 +11,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    from ..atomic import SetWritten
+    from ..config import Profile
     from ..devices import Device
+    from ..fabricate.build import FabResult
+    from ..fabricate.netjson import SimplifiedFile
+    from ..mesh import Mesh
 
 
 def register(sub) -> None:
@@ -316,6 +321,38 @@ def _optimizer_progress(stages, budget: float):
     return show
 
 
+def _print_summary(result: FabResult, profile: Profile, mesh: Mesh, stem: str, simplified: SimplifiedFile | None,
+                   dt: float, notes: list[str], done: SetWritten, cut: CutJobs | None) -> None:
+    """What `fab` made: sizes, counts, labels kept, the notes and the files written."""
+    fab = result.fabrication
+    n_templates = sum(len(s.templates) for s in fab.sheets)
+    n_seams = len(result.roles.seam_edge)
+    print(f"{stem}: {mesh.n_faces} faces at {fab.scale:.4g} mm per unit, {profile.paper.size} "
+          f"{profile.paper.orientation} (profile {profile.name})")
+    if simplified is not None:
+        s = simplified.simplified
+        e = s.error
+        how = f"auto: {s.choice.describe()}" if s.choice is not None else f"{s.requested}"
+        print(f"  simplified       {s.simplification.original_faces} -> {mesh.n_faces} faces (model.faces {how}), "
+              f"{s.simplification.topology.describe()}{_holes_text(s)}")
+        print(f"  shape error      max {e.max:.2f} mm ({s.percent(e.max):.2f} % of the {s.extent_name}), "
+              f"mean {e.mean:.2f} mm ({s.percent(e.mean):.2f} %)")
+    print(f"  sheets           {len(fab.sheets)}")
+    print(f"  templates        {n_templates}")
+    print(f"  seams            {n_seams} ({n_seams - len(fab.tabless)} with tabs, {len(fab.tabless)} tab-less)")
+    print(f"  cut length       {result.net.metrics.boundary_length:.0f} mm of seams")
+    print(f"  labels kept      {_label_counts(result, profile.labels)}")
+    print(f"  time             {dt:.2f} s")
+    for note in notes:
+        print(f"  note: {note}")
+    for path in done.written:
+        print(f"  wrote {path}")
+    for path in done.removed:
+        print(f"  removed {path} (left from an earlier run with more sheets or other outputs)")
+    if cut is not None:
+        print(f"  load each sheet: {load_instructions(cut.device, fab)}")
+
+
 def run(args: argparse.Namespace) -> int:
     from ..atomic import check_output_folder, stale_pattern, write_set
     from ..config import load_profile
@@ -360,33 +397,7 @@ def run(args: argparse.Namespace) -> int:
     with stages("write"):
         done = write_set(outdir, files, stale=lambda name: pattern.fullmatch(name) is not None)
 
-    fab = result.fabrication
-    n_templates = sum(len(s.templates) for s in fab.sheets)
-    n_seams = len(result.roles.seam_edge)
-    print(f"{stem}: {mesh.n_faces} faces at {fab.scale:.4g} mm per unit, {profile.paper.size} "
-          f"{profile.paper.orientation} (profile {profile.name})")
-    if simplified is not None:
-        s = simplified.simplified
-        e = s.error
-        how = f"auto: {s.choice.describe()}" if s.choice is not None else f"{s.requested}"
-        print(f"  simplified       {s.simplification.original_faces} -> {mesh.n_faces} faces (model.faces {how}), "
-              f"{s.simplification.topology.describe()}{_holes_text(s)}")
-        print(f"  shape error      max {e.max:.2f} mm ({s.percent(e.max):.2f} % of the {s.extent_name}), "
-              f"mean {e.mean:.2f} mm ({s.percent(e.mean):.2f} %)")
-    print(f"  sheets           {len(fab.sheets)}")
-    print(f"  templates        {n_templates}")
-    print(f"  seams            {n_seams} ({n_seams - len(fab.tabless)} with tabs, {len(fab.tabless)} tab-less)")
-    print(f"  cut length       {result.net.metrics.boundary_length:.0f} mm of seams")
-    print(f"  labels kept      {_label_counts(result, profile.labels)}")
-    print(f"  time             {dt:.2f} s")
-    for note in notes:
-        print(f"  note: {note}")
-    for path in done.written:
-        print(f"  wrote {path}")
-    for path in done.removed:
-        print(f"  removed {path} (left from an earlier run with more sheets or other outputs)")
-    if cut is not None:
-        print(f"  load each sheet: {load_instructions(cut.device, fab)}")
+    _print_summary(result, profile, mesh, stem, simplified, dt, notes, done, cut)
 
     port = args.port or profile.port
     if cut is not None and port:

@@ -25,19 +25,28 @@ from .net import Net
 
 def net_problems(mesh: Mesh, net: Net, tol: Tolerance = TOL, limit: int = 20) -> list[str]:
     """Every invariant the net breaks, as sentences naming faces (empty when valid)."""
-    problems: list[str] = []
-    n = mesh.n_faces
-    w, h = net.sheet.width, net.sheet.height
-    scale = max(w, h)
-
-    if net.n_faces != n:
-        problems.append(f"net is for a mesh of {net.n_faces} faces, this mesh has {n}")
+    if net.n_faces != mesh.n_faces:
+        return [f"net is for a mesh of {net.n_faces} faces, this mesh has {mesh.n_faces}"]
+    problems = _cover_problems(mesh.n_faces, net, limit)
+    if problems:                      # the checks below need every face in exactly one template
         return problems
+    scale = max(net.sheet.width, net.sheet.height)
+    pts = net.face_points()
+    return (_length_problems(mesh, pts, scale, tol)
+            + _orientation_problems(net, pts, scale, tol, limit)
+            + _inside_problems(net, pts, scale, tol, limit)
+            + _connection_problems(mesh, net, pts, scale, tol)
+            + _overlap_problems(net, pts, scale, tol)
+            + _metric_problems(mesh, net, tol))
+
+
+def _cover_problems(n: int, net: Net, limit: int) -> list[str]:
+    """Faces that do not exist, are in no template, or in several."""
     all_faces = np.concatenate([t.faces for t in net.templates]) if net.templates else np.zeros(0, np.int64)
     bad = all_faces[(all_faces < 0) | (all_faces >= n)]
     if len(bad):
-        problems.append(f"faces {bad[:limit].tolist()} do not exist in the mesh")
-        return problems
+        return [f"faces {bad[:limit].tolist()} do not exist in the mesh"]
+    problems = []
     count = np.bincount(all_faces, minlength=n)
     if (count == 0).any():
         problems.append(f"{int((count == 0).sum())} faces are in no template, "
@@ -45,59 +54,74 @@ def net_problems(mesh: Mesh, net: Net, tol: Tolerance = TOL, limit: int = 20) ->
     if (count > 1).any():
         problems.append(f"{int((count > 1).sum())} faces are in several templates, "
                         f"e.g. {np.nonzero(count > 1)[0][:limit].tolist()}")
-    if problems:
-        return problems
+    return problems
 
-    pts = net.face_points()
-    tmpl = net.face_template()
-    sheet_of = net.face_sheet()
 
-    # edge lengths
+def _length_problems(mesh: Mesh, pts: np.ndarray, scale: float, tol: Tolerance) -> list[str]:
+    """Paper edges whose length is not the 3-D one (`pts` : (n, 3, 2) float64)."""
     flat = np.linalg.norm(np.roll(pts, -1, axis=1) - pts, axis=2)          # (n, 3)
     true = mesh.side_length
-    floor = tol.length("coincident", scale)
-    err = np.abs(flat - true) / np.maximum(true, floor)
+    err = np.abs(flat - true) / np.maximum(true, tol.length("coincident", scale))
     wrong = np.nonzero((err > tol.edge_length).any(axis=1))[0]
-    if len(wrong):
-        f = int(wrong[0])
-        problems.append(f"{len(wrong)} faces have paper edges of the wrong length, e.g. face {f}: "
-                        f"{np.round(flat[f], 9).tolist()} on paper vs {np.round(true[f], 9).tolist()} in 3-D")
+    if not len(wrong):
+        return []
+    f = int(wrong[0])
+    return [f"{len(wrong)} faces have paper edges of the wrong length, e.g. face {f}: "
+            f"{np.round(flat[f], 9).tolist()} on paper vs {np.round(true[f], 9).tolist()} in 3-D"]
 
-    # orientation: one sign per template (degenerate faces have none)
+
+def _orientation_problems(net: Net, pts: np.ndarray, scale: float, tol: Tolerance, limit: int) -> list[str]:
+    """Templates mixing orientations: one sign per template (degenerate faces have none)."""
     area = signed_area(pts)
     meaningful = np.abs(area) > tol.area * scale * scale
+    problems = []
     for i, t in enumerate(net.templates):
         a = area[t.faces][meaningful[t.faces]]
         if len(a) and (a > 0).any() and (a < 0).any():
             minority = t.faces[meaningful[t.faces]][(a > 0) if (a > 0).sum() <= (a < 0).sum() else (a < 0)]
             problems.append(f"template {i} mixes orientations: faces {minority[:limit].tolist()} are mirrored")
+    return problems
 
-    # inside the sheet
+
+def _inside_problems(net: Net, pts: np.ndarray, scale: float, tol: Tolerance, limit: int) -> list[str]:
+    """Faces reaching outside the sheet."""
+    w, h = net.sheet.width, net.sheet.height
     slack = tol.length("inside", scale)
     outside = np.nonzero(((pts[..., 0] < -slack) | (pts[..., 0] > w + slack)
                           | (pts[..., 1] < -slack) | (pts[..., 1] > h + slack)).any(axis=1))[0]
-    if len(outside):
-        problems.append(f"{len(outside)} faces lie partly outside their {net.sheet} sheet, "
-                        f"e.g. {outside[:limit].tolist()}")
+    if not len(outside):
+        return []
+    return [f"{len(outside)} faces lie partly outside their {net.sheet} sheet, e.g. {outside[:limit].tolist()}"]
 
-    # connected through folds
-    joined, (f, _, g, _) = fold_mask(mesh, tmpl, pts, scale, tol)
-    comp = _components(n, f[joined], g[joined])
+
+def _connection_problems(mesh: Mesh, net: Net, pts: np.ndarray, scale: float, tol: Tolerance) -> list[str]:
+    """Templates whose faces are not all joined through folds."""
+    joined, (f, _, g, _) = fold_mask(mesh, net.face_template(), pts, scale, tol)
+    comp = _components(mesh.n_faces, f[joined], g[joined])
+    problems = []
     for i, t in enumerate(net.templates):
         c = np.unique(comp[t.faces])
         if len(c) > 1:
             problems.append(f"template {i} falls apart into {len(c)} pieces (faces not joined by folds)")
+    return problems
 
-    # overlaps on each sheet
+
+def _overlap_problems(net: Net, pts: np.ndarray, scale: float, tol: Tolerance) -> list[str]:
+    """Faces overlapping on their sheet."""
+    sheet_of = net.face_sheet()
     pairs = overlapping_pairs(pts, sheet_of, tol.length("overlap", scale))
-    if len(pairs):
-        a, b = pairs[0]
-        problems.append(f"{len(pairs)} pairs of faces overlap on their sheet, e.g. faces {int(a)} and {int(b)} "
-                        f"on sheet {int(sheet_of[a])}")
+    if not len(pairs):
+        return []
+    a, b = pairs[0]
+    return [f"{len(pairs)} pairs of faces overlap on their sheet, e.g. faces {int(a)} and {int(b)} "
+            f"on sheet {int(sheet_of[a])}"]
 
-    # metrics
+
+def _metric_problems(mesh: Mesh, net: Net, tol: Tolerance) -> list[str]:
+    """The net's recorded metrics against what its templates measure."""
     m = compute_metrics(mesh, net.sheet, net.templates, tol)
     r = net.metrics
+    problems = []
     if r.templates != m.templates:
         problems.append(f"metrics say {r.templates} templates, the net has {m.templates}")
     if r.sheets != m.sheets:
