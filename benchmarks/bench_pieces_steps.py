@@ -6,7 +6,7 @@ e.g. ``python benchmarks/bench_pieces_steps.py dino-mc5492.obj 200mm 1000 SHORT_
 Runs ``fabricate()`` in this process (profile a4-print, the model HEIGHT tall) with the optimizer
 on one worker for exactly STEPS steps (PAPERTEMPLATES_OPTIMIZE_STEPS), so the nets do not depend
 on the machine's load. NAME is a module constant of papertemplates.optimize.pieces,
-papertemplates.fabricate.build or papertemplates.optimize.search (in that order of lookup), e.g.
+papertemplates.fabricate.build, papertemplates.optimize.search or papertemplates.optimize.repair (in that order of lookup), e.g.
 SHORT_WEIGHT, POOL, CANDIDATES. Prints per seed: pieces, templates unfolded / split / merged,
 seams, tab-less seams (shorter than tabs.min_length, or with no room), pages, the process's CPU
 seconds, those of the candidates' judge, and which candidate fab kept. Asserts nothing.
@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 from papertemplates.config import load_profile  # noqa: E402
 from papertemplates.fabricate import build  # noqa: E402
 from papertemplates.mesh import load_mesh  # noqa: E402
-from papertemplates.optimize import pieces, search  # noqa: E402
+from papertemplates.optimize import pieces, repair, search  # noqa: E402
 
 DATA = ROOT / "tests" / "data"
 
@@ -36,9 +36,9 @@ DATA = ROOT / "tests" / "data"
 def override(assignments: list[str]) -> None:
     for kv in assignments:
         name, value = kv.split("=", 1)
-        mod = next((m for m in (pieces, build, search) if hasattr(m, name)), None)
+        mod = next((m for m in (pieces, build, search, repair) if hasattr(m, name)), None)
         if mod is None:
-            raise SystemExit(f"{name}: no such constant in optimize.pieces, fabricate.build or optimize.search")
+            raise SystemExit(f"{name}: no such constant in optimize.pieces, fabricate.build, optimize.search or optimize.repair")
         kind = type(getattr(mod, name))
         # bool('False') is True: a switch is spelt 0/1 or false/true
         setattr(mod, name, value.lower() in ('1', 'true') if kind is bool else kind(value))

@@ -36,7 +36,7 @@ DATA = ROOT / "tests" / "data"
 
 
 def net_of(path: Path, profile, steps: str):
-    key = Path("/tmp") / f"tabless_why-{path.stem}-{profile.model.height}-{steps}.pkl"
+    key = Path("/tmp") / f"tabless_why-{path.stem}-{profile.model.height}-{steps}-seed{profile.unfold.seed}.pkl"
     mesh = load_mesh(path)
     factor = model_scale(mesh, profile.model, profile.source)
     mm, _ = build._clean_mesh(scaled_mesh(mesh, factor), profile, [])
