@@ -17,7 +17,7 @@ from .pieces import Piece, side_to, sides_coincide
 from .solution import Solution
 
 #: mean edge lengths one seam too short for a tab costs when a repair weighs it against the
-#: cut length it adds (the search weighs it as much: :data:`~.search.SHORT_WEIGHT`)
+#: cut length it adds (the search weighs it 1: :data:`~.search.SHORT_WEIGHT`)
 REPAIR_SHORT_WEIGHT = 3.0
 
 #: most faces a repair moves with the face on a short seam (the part of its template that only

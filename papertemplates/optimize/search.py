@@ -89,13 +89,13 @@ TAB_TEMPLATE_WEIGHT = 10.0
 
 #: with tabs, one seam too short for a tab costs this many mean edge lengths (a seam
 #: without glue; short seams are also the hardest to glue by hand). The boundary term alone
-#: favours cutting short edges, so at 1 a short seam cost about what a long one does. 3
-#: (benchmarks/RESULTS.md, "Pieces in the hand", the short-seam weight): at 1500 fixed steps (fab at
-#: 200 mm, seeds 1-3) the bunny's tab-less seams 23/17/18 -> 13/6/11 for 26/23/34 -> 24/28/35
-#: pieces, the dinosaur's 230/216/204 -> 184/197/195 for 137/137/134 -> 146/139/137 pieces (its
-#: slack against the 110 of issue 9 paid for it). It was 1 before: per CPU second 3 had held
-#: the bunny's search at more templates in an earlier measurement (20 s of CPU, three seeds)
-SHORT_WEIGHT = 3.0
+#: favours cutting short edges, so at 1 a short seam costs about what a long one does. 3 at 1500
+#: fixed steps (fab, seeds 1-3; benchmarks/RESULTS.md, "Pieces in the hand", the short-seam
+#: weight): at 200 mm the bunny's tab-less seams 23/17/18 -> 13/6/11 for 26/23/34 -> 24/28/35
+#: pieces, the dinosaur's 230/216/204 -> 184/197/195 for 137/137/134 -> 146/139/137; but at 150 mm
+#: the bunny 30/50/31 -> 36/51/39 pieces, +5 on average: from the 33 of a quiet default run
+#: that reaches EPM's 35-36 there. Pieces come first, so it stays 1
+SHORT_WEIGHT = 1.0
 
 #: with tabs, the neighbourhood search keeps no move that leaves more seams too short for a tab
 #: unless it also leaves fewer templates: the constructions fold nearly every short edge the slit
@@ -110,10 +110,10 @@ SHORT_GUARD = False
 
 #: what a seam left without a tab (short or not) costs in :func:`tabbed_cost`, the judge of the
 #: finished candidates: as a short seam costs in the search (at least SHORT_WEIGHT, so a net's
-#: search cost stays a lower bound of its judged cost): 3, as SHORT_WEIGHT. At 3 with the search
-#: at 1 the judge had traded pieces for tab-less seams the search had not (the dinosaur at
-#: 150 mm 126-128 pieces / 27 % tab-less instead of 107 / 30 %)
-TABLESS_WEIGHT = 3.0
+#: search cost stays a lower bound of its judged cost). At 3 with the search at 1 the judge traded
+#: pieces for tab-less seams the search had not: the dinosaur at 150 mm 126-128 pieces / 27 %
+#: tab-less instead of 107 / 30 %, and pieces are the first target
+TABLESS_WEIGHT = 1.0
 
 #: with tabs, when a search ends, move single faces across the seams too short for a tab in
 #: each net of its pool where that folds them (:func:`~.repair.fold_short_seams`)
