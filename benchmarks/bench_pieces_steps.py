@@ -6,8 +6,8 @@ e.g. ``python benchmarks/bench_pieces_steps.py dino-mc5492.obj 200mm 1000 SHORT_
 Runs ``fabricate()`` in this process (profile a4-print, the model HEIGHT tall) with the optimizer
 on one worker for exactly STEPS steps (PAPERTEMPLATES_OPTIMIZE_STEPS), so the nets do not depend
 on the machine's load. NAME is a module constant of papertemplates.optimize.pieces,
-papertemplates.fabricate.build, papertemplates.optimize.search or papertemplates.optimize.repair (in that order of lookup), e.g.
-SHORT_WEIGHT, POOL, CANDIDATES. Prints per seed: pieces, templates unfolded / split / merged,
+papertemplates.fabricate.build, papertemplates.optimize.search or papertemplates.optimize.repair
+(in that order of lookup), e.g. SHORT_WEIGHT, POOL, CANDIDATES, REPAIR_SHORT_WEIGHT. Prints per seed: pieces, templates unfolded / split / merged,
 seams, tab-less seams (shorter than tabs.min_length, or with no room), pages, the process's CPU
 seconds, those of the candidates' judge, and which candidate fab kept. Asserts nothing.
 """
@@ -38,7 +38,8 @@ def override(assignments: list[str]) -> None:
         name, value = kv.split("=", 1)
         mod = next((m for m in (pieces, build, search, repair) if hasattr(m, name)), None)
         if mod is None:
-            raise SystemExit(f"{name}: no such constant in optimize.pieces, fabricate.build, optimize.search or optimize.repair")
+            raise SystemExit(f"{name}: no such constant in optimize.pieces, fabricate.build, optimize.search "
+                             "or optimize.repair")
         kind = type(getattr(mod, name))
         # bool('False') is True: a switch is spelt 0/1 or false/true
         setattr(mod, name, value.lower() in ('1', 'true') if kind is bool else kind(value))
