@@ -7,9 +7,10 @@ Runs ``fabricate()`` in this process (profile a4-print, the model HEIGHT tall) w
 on one worker for exactly STEPS steps (PAPERTEMPLATES_OPTIMIZE_STEPS), so the nets do not depend
 on the machine's load. NAME is a module constant of papertemplates.optimize.pieces,
 papertemplates.fabricate.build, papertemplates.optimize.search or papertemplates.optimize.repair
-(in that order of lookup), e.g. SHORT_WEIGHT, POOL, CANDIDATES, REPAIR_SHORT_WEIGHT. Prints per seed: pieces, templates unfolded / split / merged,
-seams, tab-less seams (shorter than tabs.min_length, or with no room), pages, the process's CPU
-seconds, those of the candidates' judge, and which candidate fab kept. Asserts nothing.
+(in that order of lookup), e.g. SHORT_WEIGHT, POOL, CANDIDATES, REPAIR_SHORT_WEIGHT. Prints per
+seed: pieces, templates unfolded / split / merged, seams, tab-less seams (shorter than
+tabs.min_length, or with no room), pages, the process's CPU seconds, those of the candidates'
+judge, and which candidate fab kept. Asserts nothing.
 """
 
 from __future__ import annotations
