@@ -683,19 +683,18 @@ def _split_for_pages(mm: Mesh, sheet: Sheet, profile: Profile, eps: float, tol: 
     from .pagesplit import Area, Steps, split_for_pages
 
     lay = profile.layout
-    if (lay.one_per_sheet or not profile.tabs.enabled
+    if (lay.page_splits == 0 or lay.one_per_sheet or not profile.tabs.enabled
             or profile.unfold.strategy != "optimize" or profile.unfold.time_budget <= 0):
         return tabbed, outlines, placements
     x0, y0, x1, y1 = profile.printable
 
     steps = Steps(retab=lambda base, local: _tab_new_seams(mm, base, local, sheet, profile, eps, tol),
-                  outline=lambda t: _outlines(t.templates, t.tabs_of(), t.roles, t.ft, t.fp, mm), eps=eps)
+                  outline=lambda t: _outlines(t.templates, t.tabs_of(), t.roles, t.ft, t.fp, mm))
     got = split_for_pages(mm, tabbed, outlines, placements, lay.page_splits, Area(x1 - x0, y1 - y0, (x0, y0), lay.gap),
                           profile.tabs.min_length, steps)
-    if got.tabbed.n_page_split or got.grafts:
-        notes.append(f"{got.tabbed.n_page_split} templates cut in two along a fold (a seam with a tab) and "
-                     f"{got.grafts} parts glued onto a neighbour instead so they go on {got.sheets} sheets "
-                     f"instead of {got.sheets_before} (layout.page_splits)")
+    if got.tabbed.n_page_split:
+        notes.append(f"{got.tabbed.n_page_split} templates cut in two along a fold (a seam with a tab) so they "
+                     f"go on {got.sheets} sheets instead of {got.sheets_before} (layout.page_splits)")
     return got.tabbed, got.outlines, got.placements
 
 
@@ -705,9 +704,7 @@ def _tab_new_seams(mm: Mesh, base: TabbedTemplates, local: list, sheet: Sheet, p
     `base` kept as it is (so no outline but the cut templates' changes), tabs placed only on the
     new seams (folds of `base`)."""
     ft, fp, roles = _frames(mm, local, sheet, tol)
-    # a seam glued shut by the split (a part glued onto its neighbour) is a fold now: its tab goes
-    kept = [replace(t, seam=int(roles.seam_id[t.edge]), template=int(ft[t.face])) for t in base.tabs
-            if roles.seam_id[t.edge] > 0]
+    kept = [replace(t, seam=int(roles.seam_id[t.edge]), template=int(ft[t.face])) for t in base.tabs]
     new = roles.seam_id[np.setdiff1d(roles.seam_edge, base.roles.seam_edge)]
     tabs, _ = place_all_tabs(mm, roles, ft, fp, profile.tabs, eps, only=new, placed=kept)
     return _with_tabs(local, ft, fp, roles, tabs)

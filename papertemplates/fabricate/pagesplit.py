@@ -29,7 +29,7 @@ import numpy as np
 
 from ..mesh import Mesh
 from ..unfold.net import Template
-from .refine import _apart, _reroot, _rigid, growth_order, take_faces
+from .refine import growth_order, take_faces
 
 if TYPE_CHECKING:
     from .build import TabbedTemplates
@@ -42,10 +42,6 @@ MIN_PART_FACES = 6
 SHEETS_TRIED = 1
 #: folds a template is tried at, best first, when a cut cannot be made (no tab for its seam)
 FOLDS_TRIED = 3
-#: grafts (a part glued onto a neighbouring template where it lies) checked in full per template
-#: that finds no room whole, and quick checks (the part's faces against the sheet) before those
-GRAFTS_TRIED = 4
-GRAFT_CHECKS = 400
 
 
 @dataclass(frozen=True)
@@ -73,8 +69,6 @@ class PageSplits:
     placements: list
     sheets_before: int
     tried: int
-    #: parts glued onto a neighbouring template on another sheet (no piece more)
-    grafts: int = 0
 
     @property
     def sheets(self) -> int:
@@ -89,12 +83,10 @@ class Steps:
       along folds: every tab of `tabbed` kept as it is, tabs placed only on the new seams;
     outline : tabbed -> the outlines of its templates (``.outer``, ``.footprint`` (n, 2) float64
       mm, each in its template's frame)
-    eps : mm, the overlap tolerance of faces and tabs
     """
 
     retab: Callable[[TabbedTemplates, list[Template]], TabbedTemplates]
     outline: Callable[[TabbedTemplates], list]
-    eps: float
 
 
 @dataclass(frozen=True)
@@ -163,7 +155,7 @@ def _empty_sheet(mm: Mesh, state: PageSplits, thin: int, area: Area, min_seam: f
         return None, 0                  # one sheet: nowhere to go
     rooms = {s: SheetRoom([p.apply(_shape(outlines[j])) for j, p in enumerate(placements) if p.sheet == s],
                           area.width, area.height, area.gap, area.origin) for s in targets}
-    searched = grafts = 0
+    searched = 0
     while todo:
         i = todo.pop(0)
         spot = None
@@ -177,15 +169,6 @@ def _empty_sheet(mm: Mesh, state: PageSplits, thin: int, area: Area, min_seam: f
                 break
         if spot is not None:
             placements[i] = spot
-            continue
-        glued = _graft(mm, tabbed, outlines, placements, i, set(targets), area, min_seam, steps)
-        if glued is not None:
-            tabbed, outlines, onto = glued
-            s = placements[onto].sheet
-            rooms[s] = SheetRoom([p.apply(_shape(outlines[j])) for j, p in enumerate(placements) if p.sheet == s],
-                                 area.width, area.height, area.gap, area.origin)
-            grafts += 1
-            todo = sorted(todo + [i], key=lambda j: (-_area(_shape(outlines[j])), j))
             continue
         if cuts_left <= 0:
             return None, searched
@@ -203,8 +186,7 @@ def _empty_sheet(mm: Mesh, state: PageSplits, thin: int, area: Area, min_seam: f
         outlines = outs
         cuts_left -= 1
         todo = sorted([_after_cut(j, i) for j in todo] + [i, i + 1], key=lambda j: (-_area(_shape(outlines[j])), j))
-    return PageSplits(tabbed, outlines, _numbered(placements), state.sheets_before, 0,
-                      state.grafts + grafts), searched
+    return PageSplits(tabbed, outlines, _numbered(placements), state.sheets_before, 0), searched
 
 
 def _made_cut(tabbed: TabbedTemplates, outlines: list, cut: Cut, steps: Steps
@@ -220,206 +202,6 @@ def _made_cut(tabbed: TabbedTemplates, outlines: list, cut: Cut, steps: Steps
     if any(not np.array_equal(_shape(outs[moved[j]]), _shape(outlines[j])) for j in range(len(outlines)) if j != i):
         return None
     return trial, outs
-
-
-@dataclass(frozen=True)
-class Graft:
-    """A part of template `template` (faces `part`, positions in its growth order; the rest stays
-    a template, cut from the part at the fold `link`, a mesh edge) glued onto template `onto`
-    across the seam of its face at position `face` (side `side`) and onto's face `other` (side
-    `other_side`), so it lies on onto's sheet beside it: one template less cut, none more."""
-
-    template: int
-    part: np.ndarray
-    link: int
-    onto: int
-    face: int
-    side: int
-    other: int
-    other_side: int
-
-
-def _graft(mm: Mesh, tabbed: TabbedTemplates, outlines: list, placements: list, i: int, targets: set[int],
-           area: Area, min_seam: float, steps: Steps) -> tuple[TabbedTemplates, list, int] | None:
-    """Template i with its largest part that fits glued onto a neighbouring template on one of
-    the `targets` sheets where that one lies: the templates with their tabs, the outlines and
-    the index of the template glued onto; None when no part of :data:`GRAFTS_TRIED` fits.
-
-    The parts are those of one fold (both at least :data:`MIN_PART_FACES` faces, the fold long
-    enough for a tab), largest first, so what stays (to go into the room whole, or on again)
-    is small. A part is quick-checked (:func:`_part_clear`) on the faces alone, then in full
-    (:func:`_glued`): its tabs go along with it, the fold gets a tab, nothing overlaps.
-    """
-    tpl = growth_order(tabbed.templates[i])
-    k = len(tpl.faces)
-    inside = _subtrees(tpl.parent)
-    sizes = inside.sum(axis=1)
-    child = np.nonzero((tpl.parent >= 0) & (sizes >= MIN_PART_FACES) & (k - sizes >= MIN_PART_FACES))[0]
-    if len(child) == 0:
-        return None
-    links = _link_edges(mm, tpl, child)
-    ok = mm.edge_length[links] >= min_seam
-    child, links = child[ok], links[ok]
-    pts = tpl.points
-    face_area = 0.5 * np.abs((pts[:, 1, 0] - pts[:, 0, 0]) * (pts[:, 2, 1] - pts[:, 0, 1])
-                             - (pts[:, 1, 1] - pts[:, 0, 1]) * (pts[:, 2, 0] - pts[:, 0, 0]))
-    parts = [(float(face_area[~m].sum()), n, m) for n, c in enumerate(child.tolist())
-             for m in (inside[c], ~inside[c])]
-    parts.sort(key=lambda x: (x[0], x[1]))
-    sheet_of = [p.sheet for p in placements]
-    others = _SheetShapes(outlines, placements, area)
-    checks = full = 0
-    for _, n, part in parts:
-        for g in _graft_sides(mm, tabbed, tpl, part, i, sheet_of, targets):
-            checks += 1
-            if checks > GRAFT_CHECKS:
-                return None
-            graft = Graft(i, part, int(links[n]), *g)
-            moved = _moved(mm, tabbed, tpl, graft)
-            if not _part_clear(moved, tabbed, graft, placements, others, area, steps.eps):
-                continue
-            full += 1
-            got = _glued(tabbed, outlines, placements, tpl, graft, moved, others, area, steps)
-            if got is not None:
-                return (*got, graft.onto)
-            if full >= GRAFTS_TRIED:
-                return None
-            break                           # the next part: this one's other sides fare no better
-    return None
-
-
-def _graft_sides(mm: Mesh, tabbed: TabbedTemplates, tpl: Template, part: np.ndarray, i: int,
-                 sheet_of: list[int], targets: set[int]):
-    """(position, side, other template's face position, its side) of each seam from a face of
-    `part` to a template on a `targets` sheet, longest seam first, as :class:`Graft`'s fields
-    from `onto` on."""
-    out = []
-    for p in np.nonzero(part)[0].tolist():
-        f = int(tpl.faces[p])
-        for side in range(3):
-            g = int(mm.neighbor[f, side])
-            if g < 0:
-                continue
-            u = int(tabbed.ft[g])
-            if u != i and sheet_of[u] in targets:
-                q = int(np.nonzero(tabbed.templates[u].faces == g)[0][0])
-                out.append((-float(mm.side_length[f, side]), u, p, side, q, int(mm.neighbor_side[f, side])))
-    out.sort()
-    return [o[1:] for o in out]
-
-
-def _moved(mm: Mesh, tabbed: TabbedTemplates, tpl: Template, graft: Graft) -> np.ndarray:
-    """(m, 3, 2) the part's faces in the frame of the template it is glued onto."""
-    host = tabbed.templates[graft.onto]
-    p, k, q, j = graft.face, graft.side, graft.other, graft.other_side
-    # the face's vertex k is the other face's vertex j+1, its vertex k+1 the other's vertex j
-    rot, off = _rigid(tpl.points[p, k], tpl.points[p, (k + 1) % 3],
-                      host.points[q, (j + 1) % 3], host.points[q, j])
-    return tpl.points[graft.part] @ rot.T + off
-
-
-class _SheetShapes:
-    """The templates' outlines as they lie on their sheets (shapely), per sheet, made once."""
-
-    def __init__(self, outlines: list, placements: list, area: Area):
-        import shapely
-
-        self.polys = [shapely.make_valid(shapely.Polygon(p.apply(_shape(o)))) for o, p in zip(outlines, placements)]
-        self.sheet = [p.sheet for p in placements]
-
-    def near(self, geoms, sheet: int, skip: set[int], gap: float) -> bool:
-        """Whether any of `geoms` (shapely array) comes within `gap` of a template on `sheet` but `skip`."""
-        import shapely
-
-        for j, poly in enumerate(self.polys):
-            if self.sheet[j] == sheet and j not in skip and bool(shapely.dwithin(poly, geoms, gap).any()):
-                return True
-        return False
-
-
-def _inside(points: np.ndarray, area: Area) -> bool:
-    """Whether every point (..., 2) lies in the printable area."""
-    x0, y0 = area.origin
-    xy = points.reshape(-1, 2)
-    return bool((xy[:, 0] >= x0 - 1e-9).all() and (xy[:, 0] <= x0 + area.width + 1e-9).all()
-                and (xy[:, 1] >= y0 - 1e-9).all() and (xy[:, 1] <= y0 + area.height + 1e-9).all())
-
-
-def _part_clear(moved: np.ndarray, tabbed: TabbedTemplates, graft: Graft, placements: list,
-                others: _SheetShapes, area: Area, eps: float) -> bool:
-    """Whether the part's faces, glued on, overlap none of the host's faces, stay in the area and
-    keep the gap from the other templates on the host's sheet (tabs are checked later)."""
-    import shapely
-
-    host = tabbed.templates[graft.onto]
-    if not _apart(moved, host.points, eps):
-        return False
-    placed = placements[graft.onto].apply(moved)
-    if not _inside(placed, area):
-        return False
-    tris = shapely.polygons(np.concatenate([placed, placed[:, :1]], axis=1))
-    return not others.near(tris, placements[graft.onto].sheet, {graft.onto, graft.template}, area.gap)
-
-
-def _glued(tabbed: TabbedTemplates, outlines: list, placements: list, tpl: Template, graft: Graft,
-           moved: np.ndarray, others: _SheetShapes, area: Area, steps: Steps
-           ) -> tuple[TabbedTemplates, list] | None:
-    """The templates with `graft` made, their tabs (the part's go along with it, the fold between
-    the part and the rest gets its own) and outlines; None when the fold gets no tab, a seam loses
-    its own, another template changes outline, a tab of the grown template meets its faces or
-    tabs, or its outline leaves the area or comes within the gap of its sheet's other templates."""
-    import shapely
-
-    i, u = graft.template, graft.onto
-    host = tabbed.templates[u]
-    rest = take_faces(tpl, ~graft.part)
-    part = take_faces(tpl, graft.part)
-    p = int(np.nonzero(np.nonzero(graft.part)[0] == graft.face)[0][0])
-    order, parent = _reroot(part.parent, p)
-    base = len(host.faces)
-    grown = Template(np.concatenate([host.faces, part.faces[order]]), np.concatenate([host.points, moved[order]]),
-                     np.concatenate([host.parent, np.asarray([graft.other if q < 0 else base + q for q in parent],
-                                                             np.int64)]), u, host.rotation)
-    local = list(tabbed.templates)
-    local[i] = Template(rest.faces, rest.points, rest.parent, i, rest.rotation)
-    local[u] = grown
-    rot, off = _rigid(tpl.points[graft.face, graft.side], tpl.points[graft.face, (graft.side + 1) % 3],
-                      moved[p, graft.side], moved[p, (graft.side + 1) % 3])
-    on_part = set(part.faces.tolist())
-    tabs = tuple(replace(t, polygon=t.polygon @ rot.T + off) if t.face in on_part else t for t in tabbed.tabs)
-    trial = steps.retab(replace(tabbed, tabs=tabs), local)
-    if not _seam_has_tab(trial, graft.link) or len(trial.tabless) > len(tabbed.tabless):
-        return None
-    outs = steps.outline(trial)
-    if any(not np.array_equal(_shape(outs[j]), _shape(outlines[j])) for j in range(len(outlines)) if j not in (i, u)):
-        return None
-    if not _tabs_clear(trial, u, steps.eps):
-        return None
-    placed = placements[u].apply(_shape(outs[u]))
-    if not _inside(placed, area):
-        return None
-    poly = shapely.make_valid(shapely.Polygon(placed))
-    if others.near(np.asarray([poly]), placements[u].sheet, {u, i}, area.gap):
-        return None
-    return trial, outs
-
-
-def _tabs_clear(trial: TabbedTemplates, u: int, eps: float) -> bool:
-    """Whether no tab of template u overlaps one of its faces or another of its tabs."""
-    from ..geometry import convex_apart
-
-    faces = np.nonzero(trial.ft == u)[0]
-    tri = trial.fp[faces]
-    quads = np.concatenate([tri, tri[:, :1]], axis=1)                    # (m, 4, 2): a triangle as four points
-    tabs = [np.asarray(t.polygon, dtype=np.float64) for t in trial.tabs if int(trial.ft[t.face]) == u]
-    if not tabs:
-        return True
-    tq = np.stack(tabs)
-    for n, t in enumerate(tq):
-        against = np.concatenate([quads, np.delete(tq, n, axis=0)])
-        if not convex_apart(np.broadcast_to(t, against.shape), against, eps).all():
-            return False
-    return True
 
 
 def _fills(outlines: list, placements: list, area: float) -> dict[int, float]:
