@@ -144,6 +144,28 @@ def seam_id_text(mesh: Mesh) -> str:
 CORNERS, ONE_SEAM, ALL_SEAMS = 0, 1, 3
 
 
+def id_room(mesh: Mesh, cfg: LabelsProfile) -> np.ndarray:
+    """(f, 3) bool: whether each face, laid flat on its own, holds a seam id (as wide as the
+    model's widest, :func:`seam_id_text`) beside its side k, alone, at any size down to
+    ``labels.min_size``."""
+    n = mesh.n_faces
+    out = np.ones((n, 3), bool)
+    if not n or not cfg.edge:
+        return out
+    flat, text = flat_faces(mesh), seam_id_text(mesh)
+    for k in range(3):
+        opts = edge_options([text] * n, np.arange(n), flat, np.full(n, k), np.zeros(n, np.int64), cfg)
+        out[:, k] = opts.fits()
+    return out
+
+
+def no_id_room_edges(mesh: Mesh, cfg: LabelsProfile) -> frozenset[int]:
+    """Joinable edges (mesh edge indices) with a face that has no room for a seam id beside them
+    (:func:`id_room`): cut there, the seam's id is missing on that side (or only on its tab)."""
+    bad = ~id_room(mesh, cfg) & (mesh.neighbor >= 0)
+    return frozenset(int(e) for e in np.unique(mesh.face_edges[bad]))
+
+
 def faces_fit(mesh: Mesh, cfg: LabelsProfile, faces: np.ndarray | None = None,
               points: np.ndarray | None = None, seams: int = ONE_SEAM, first_failure: bool = False) -> np.ndarray:
     """Whether each face (of `faces`, default all) of `mesh` (in mm) holds its labels: (k,) bool.

@@ -608,6 +608,89 @@ def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
     return sorted(room.live(), key=lambda t: t.seam)
 
 
+def ids_off_crowded_faces(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
+                          tabs: TabsProfile, eps: float, placed: list[LocalTab], id_box, margin: float, holds,
+                          crowded) -> list[LocalTab]:
+    """Tabs moved across their seam where the face across cannot hold the seam ids it prints.
+
+    A seam side without a tab prints its id in its face; a small face with two such sides (or
+    one beside a tab too small for its id) has room for one id but not both. Moving the seam's
+    tab onto that side, where the tab holds the id, takes one id out of the face; the face the
+    tab leaves prints the id instead. A move is kept only where it leaves fewer seam sides whose
+    face cannot hold its ids (`crowded`), and under the rules of :func:`room_for_ids` (the
+    biggest listed tab that holds the id, under its partner face folded, meeting nothing).
+
+    crowded : callable(tabs list) -> seam sides (row of `roles`) whose id goes into a face that
+      cannot place every id it prints (the label placer's own test)
+    id_box, margin, holds : as for :func:`room_for_ids`
+    Returns the tabs sorted by seam.
+    """
+    if not tabs.enabled or not placed:
+        return placed
+    todo = crowded(placed)
+    if not todo:
+        return placed
+    side_seam = roles.side_seam.tolist()
+    where = _templates_of(roles, face_template, sorted({side_seam[q] for q in todo}))
+    room = _Room(mesh, roles, face_template, face_points, tabs, eps, placed, where)
+    slot = {t.seam: k for k, t in room.tab_at.items()}
+    under = _partner_corners(mesh, roles).tolist()
+    side_face, side_k = roles.side_face.tolist(), roles.side_k.tolist()
+    left = set(todo)
+    for q in todo:
+        s = side_seam[q]
+        k = slot.get(s)
+        if q not in left or k is None:
+            continue
+        old = room.tab_at[k]
+        if (old.face, old.side) == (side_face[q], side_k[q]):
+            continue                                   # the tab is on this side and cannot hold the id
+        if not room.hold_id(k, id_box(s), margin, holds, under, only=q):
+            continue
+        new = len(room.grid.lists) - 1
+        now = set(crowded(room.live()))
+        if len(now) < len(left):
+            left, slot[s] = now, new
+        else:                                          # the face the tab left is crowded instead
+            room.dead.discard(k)
+            room.dead.add(new)
+    return sorted(room.live(), key=lambda t: t.seam)
+
+
+#: degrees a tab fitted to its partner face (:func:`_id_shapes`) keeps inside the partner's corner angles
+ID_SHAPE_SLACK = 0.5
+
+
+def _id_shapes(length: float, under_q: tuple, box: tuple[float, float], margin: float, tabs: TabsProfile
+               ) -> list[tuple]:
+    """Tabs on a seam of `length` fitted to hold an id box (width, height) and stay under the
+    partner face (`under_q`, a row of :func:`_partner_corners`): each side leans at the partner's
+    corner angle at its end (at most :data:`STEEP_SIDES`' steepest), tallest first, from
+    ``tabs.width`` down to the height the box needs with its margins; none below the profile's
+    minimum sizes or with a top shorter than a fifth of the seam. The listed shapes
+    (:func:`candidate_shapes`) lean both sides alike, so where one corner of the partner is sharp
+    and the other blunt none of them is both tall enough and under the partner."""
+    if length < tabs.min_length + SIZE_SLACK:
+        return []
+    steep = STEEP_SIDES[-1]
+    sa, ca, sb, cb = under_q
+    runs = []
+    for s_, c_ in ((sa, ca), (sb, cb)):
+        angle = min(math.degrees(math.atan2(s_, c_)) - ID_SHAPE_SLACK, steep)
+        if angle <= 0.0:
+            return []
+        runs.append(1.0 / math.tan(math.radians(angle)))
+    low = max(tabs.min_width + SIZE_SLACK, 2.0 * margin + box[1] + 1e-6)
+    out = []
+    for w in sorted({tabs.width, 0.5 * (tabs.width + low), low}, reverse=True):
+        if w < low - 1e-12 or w > tabs.width + 1e-12:
+            continue
+        r0, r1 = runs[0] * w, runs[1] * w
+        if length - r0 - r1 >= 0.2 * length:
+            out.append((w, 0.0, 0.0, r0, r1))
+    return out
+
+
 def _box_fits(shape: tuple, length: float, box: tuple[float, float], margin: float) -> bool:
     """Whether a box (width, height) along the seam fits in a tab `shape` on a seam of `length`,
     `margin` from every side, resting `margin` above the seam (where the tab is widest)."""
@@ -724,17 +807,21 @@ class _Room:
             return True
         return False
 
-    def hold_id(self, k: int, box: tuple[float, float], margin: float, holds, under: list) -> bool:
-        """Replace the tab in grid slot `k` by the biggest listed tab of its seam whose box test
-        (:func:`_box_fits`) passes, that stays under its partner face when folded (`under`: the
-        rows of :func:`_partner_corners`), hits nothing and `holds` its id (see
-        :func:`room_for_ids`); whether it was replaced."""
+    def hold_id(self, k: int, box: tuple[float, float], margin: float, holds, under: list,
+                only: int | None = None) -> bool:
+        """Replace the tab in grid slot `k` by the biggest listed tab of its seam (on seam side
+        `only` if given) whose box test (:func:`_box_fits`) passes, that stays under its partner
+        face when folded (`under`: the rows of :func:`_partner_corners`), hits nothing and `holds`
+        its id (see :func:`room_for_ids`); whether it was replaced."""
         old = self.tab_at[k]
         sides = self.sides.get(old.seam, [])
+        if only is not None:
+            sides = [q for q in sides if q == only]
         if not sides:
             return False
         length = float(self.length[sides[0]])
-        for q, shape in _tries(length, sides, self.tabs):
+        fitted = ((q, shape) for q in sides for shape in _id_shapes(length, under[q], box, margin, self.tabs))
+        for q, shape in itertools.chain(_tries(length, sides, self.tabs), fitted):
             if not _box_fits(shape, length, box, margin) or not _under_partner(shape, under[q], length):
                 continue
             poly = _trapezoid_list(self.a[q], self.b[q], self.d[q], self.nrm[q], shape)

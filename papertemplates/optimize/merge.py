@@ -72,7 +72,7 @@ def edge_priorities(ctx: Context, convex: float = 0.5, concave: float = 1.0, len
     pr = pr - length * side / ctx.mean_len
     if ctx.tabs is not None:
         # an edge too short for a tab folds first: left as a seam it would have no glue
-        pr = pr - SHORT_FIRST * (side < ctx.short_len)
+        pr = pr - SHORT_FIRST * ctx.short_side[f, k]
     if noise > 0 and rng is not None:
         pr = pr + jitter
     order = np.argsort(pr, kind="stable")

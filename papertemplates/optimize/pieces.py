@@ -49,6 +49,9 @@ class TabRoom:
     run: float
     #: whether a tab may leave part of its seam bare (pulled back from one end)
     pull_back: bool = True
+    #: mesh edges that fold first and count against the objective as an edge too short for a
+    #: tab does (the fabrication's seams whose faces have no room for the seam id)
+    fold_first: frozenset[int] = frozenset()
 
     @staticmethod
     def of(min_length: float, min_width: float, angle_deg: float, pull_back: bool = True) -> "TabRoom":
@@ -171,14 +174,21 @@ class Context:
         self.inv = 1.0 / self.cell
         # faces with a side that can never join count as enclosed there
         self.closed_sides = (mesh.neighbor < 0).sum(axis=1).tolist()
-        # joinable edges too short for a tab: each left as a seam is a seam without glue
-        self.n_short = int(((mesh.edge_length < self.short_len) & (mesh.edge_faces >= 2)).sum()) if tabs else 0
+        # joinable edges too short for a tab (or listed to fold first): each left as a seam is a
+        # seam without glue (or without its id)
+        short_edge = mesh.edge_length < self.short_len
+        self.short_side = mesh.side_length < self.short_len
+        if tabs is not None and tabs.fold_first:
+            short_edge[np.fromiter(tabs.fold_first, np.int64)] = True
+            self.short_side |= short_edge[mesh.face_edges]
+        self.short = self.short_side.tolist()
+        self.n_short = int((short_edge & (mesh.edge_faces >= 2)).sum()) if tabs else 0
         #: the joinable edges too short for a tab, as (face, face across) with the lower face first:
         #: where the search's short-seam move looks for seams to fold
         self._joinable: tuple | None = None
         self.short_pairs: list[tuple[int, int]] = []
         if tabs is not None:
-            f, k = np.nonzero((mesh.side_length < self.short_len) & (mesh.neighbor >= 0))
+            f, k = np.nonzero(self.short_side & (mesh.neighbor >= 0))
             g = mesh.neighbor[f, k]
             self.short_pairs = [(a, b) for a, b in zip(f.tolist(), g.tolist()) if a < b]
 
@@ -263,7 +273,7 @@ class Piece:
         self.parent.append(par)
         self.slot_of[face] = slot
         # folds: sides whose neighbour is in this piece with coinciding ends
-        row, rows, sl = ctx.nb[face], ctx.nbs[face], ctx.sl[face]
+        row, rows, sl, short = ctx.nb[face], ctx.nbs[face], ctx.sl[face], ctx.short[face]
         eps = ctx.coincident
         for m in range(3):
             q = self.slot_of.get(row[m], -1) if row[m] >= 0 else -1
@@ -276,7 +286,7 @@ class Piece:
             if (abs(coords[2 * m] - c[2 * j1]) <= eps and abs(coords[2 * m + 1] - c[2 * j1 + 1]) <= eps
                     and abs(coords[2 * m1] - c[2 * jj]) <= eps and abs(coords[2 * m1 + 1] - c[2 * jj + 1]) <= eps):
                 self.fold_length += sl[m]
-                if sl[m] < ctx.short_len:
+                if short[m]:
                     self.short_folds += 1
         return slot
 
@@ -382,7 +392,7 @@ def grow_region(ctx: Context, free: bytearray, prio: Priority, rng: random.Rando
     Returns the pieces in build order.
     """
     nb, nbs, sl, flat = ctx.nb, ctx.nbs, ctx.sl, ctx.flat
-    short = ctx.short_len
+    short = ctx.short
     inv_len = 1.0 / ctx.mean_len
     inv_diag = 1.0 / ctx.diag
     w_len, w_flat, w_close, w_comp = prio.length, prio.flat, prio.close, prio.compact
@@ -463,7 +473,7 @@ def grow_region(ctx: Context, free: bytearray, prio: Priority, rng: random.Rando
                 if not confined:
                     queue.append(g)
                 score = w_len * sl[g][j] * inv_len + w_flat * flat[g][j]
-                if sl[g][j] < short:
+                if short[g][j]:
                     score += SHORT_BONUS          # fold it: as a seam it could carry no tab
                 if w_close:
                     c = -1
