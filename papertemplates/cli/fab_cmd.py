@@ -342,8 +342,13 @@ def run(args: argparse.Namespace) -> int:
         from dataclasses import replace
 
         mesh = replace(mesh, look=original.look)
-    with stages("fabricate (scale, unfold, tabs, layout, folds, labels)"):
-        result = fabricate(mesh, profile, progress=_optimizer_progress(stages, profile.unfold.time_budget))
+    # auto may have fabricated its mesh already to judge its labels: that result is kept
+    kept = simplified.simplified.fabricated if simplified is not None else None
+    if kept is not None and mesh is simplified.simplified.mesh:
+        result = kept
+    else:
+        with stages("fabricate (scale, unfold, tabs, layout, folds, labels)"):
+            result = fabricate(mesh, profile, progress=_optimizer_progress(stages, profile.unfold.time_budget))
     notes = list(result.notes)
     if profile.labels.vertex or profile.labels.edge:
         notes.extend(advice(result, profile, simplified.simplified if simplified else None))

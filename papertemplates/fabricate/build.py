@@ -22,8 +22,7 @@ from ..unfold.grow import check_faces_fit
 from ..unfold.metrics import compute_metrics
 from ..unfold.net import Net, Sheet, Template
 from .fit import no_id_room_edges
-from .labels import (Options, box_corners, box_offsets, choose, choose_picks, edge_options, label_box, labels_of,
-                     paper_points,
+from .labels import (Options, box_corners, box_offsets, choose_picks, edge_options, label_box, labels_of, paper_points,
                      place_on_tabs, place_template_numbers, reads_upside_down, share_points, tab_corner_options,
                      tab_number_options, tab_options, template_options, text_width, vertex_options)
 from .model import (FabSheet, FabStats, FabTemplate, Fabrication, Fill, Label, LabelReport, LabelShare, Paper,
@@ -33,7 +32,7 @@ from .refine import Join, build_order, leaf_moves, merge_small, slit_moves, spli
 from .registration import registration_marks, sheet_origin
 from .scale import model_scale, scaled_mesh
 from .seams import EdgeRoles, edge_roles
-from .tabs import PULL_BACK, STEEP_SIDES, ids_off_crowded_faces, place_all_tabs, room_for_ids, tab_size
+from .tabs import PULL_BACK, STEEP_SIDES, place_all_tabs, room_for_ids, tab_size
 
 
 @dataclass(frozen=True, eq=False)
@@ -156,7 +155,7 @@ def _fixed_steps() -> int | None:
 
 
 def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progress=None,
-            eps: float = 0.0, tol: Tolerance = TOL) -> tuple[Net, TabbedTemplates | None]:
+            eps: float = 0.0, tol: Tolerance = TOL, steps: int | None = None) -> tuple[Net, TabbedTemplates | None]:
     """The net as the profile's ``unfold`` says, and the tabs the optimizer's judge placed on it
     (None when none were: the paper's strategies, one candidate)."""
     u = profile.unfold
@@ -171,7 +170,7 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
             # for its id is avoided as a seam too short for a tab is
             room = replace(room, fold_first=no_id_room_edges(mesh, profile.labels))
         # one template per sheet: the fabrication lays out templates with their tabs itself
-        steps = _fixed_steps()
+        steps = _fixed_steps() if steps is None else steps
         try:
             # fixed steps run on one worker (a fixed net); else the optimizer's own choice of workers
             # the judge of the candidates runs within the budget too
@@ -263,10 +262,12 @@ def _transform(points: np.ndarray, rot: float, off) -> np.ndarray:
     return np.stack([c * x - s * y + off[0], s * x + c * y + off[1]], axis=-1)
 
 
-def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None) -> FabResult:
+def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None, steps: int | None = None
+              ) -> FabResult:
     """Turn `mesh` (in its own units) into sheets of paper as `profile` says.
 
     progress : callable(:class:`papertemplates.optimize.Progress`) while the optimizer runs
+    steps : run the optimizer exactly this many steps on one worker (as PAPERTEMPLATES_OPTIMIZE_STEPS)
     """
     notes: list[str] = []
     factor = model_scale(mesh, profile.model, profile.source)
@@ -274,7 +275,7 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
     sheet = unfolding_sheet(profile)
     _check_faces_fit(mm, sheet, profile, factor)
     eps = tol.length("overlap", max(profile.paper.width, profile.paper.height))
-    net, judged = _unfold(mm, sheet, profile, notes, progress, eps, tol)
+    net, judged = _unfold(mm, sheet, profile, notes, progress, eps, tol, steps)
     tabbed = _tabbed_templates(mm, net, sheet, profile, eps, tol, notes, judged)
     tabbed = _tabs_for_ids(mm, tabbed, profile, eps)
     outlines = _outlines(tabbed.templates, tabbed.tabs_of(), tabbed.roles, tabbed.ft, tabbed.fp, mm)
@@ -391,30 +392,7 @@ def _tabs_for_ids(mm: Mesh, tabbed: TabbedTemplates, profile: Profile, eps: floa
 
     tabs = room_for_ids(mm, tabbed.roles, tabbed.ft, tabbed.fp, profile.tabs, eps, list(tabbed.tabs), id_box,
                         cfg.margin, holds)
-    if profile.model.faces is not None:
-        # a simplified model is meant to carry every label: tabs move to where faces lack room for ids
-        tabs = ids_off_crowded_faces(mm, tabbed.roles, tabbed.ft, tabbed.fp, profile.tabs, eps, tabs, id_box,
-                                     cfg.margin, holds, lambda live: _crowded_sides(tabbed, live, cfg, holds))
     return replace(tabbed, tabs=tuple(tabs))
-
-
-def _crowded_sides(tabbed: TabbedTemplates, tabs: list, cfg, holds) -> list[int]:
-    """Seam sides (rows of ``tabbed.roles``) whose id goes into their face (no tab on the side, or
-    one that does not hold the id) where that face cannot place every id it prints."""
-    roles = tabbed.roles
-    on_side = {(t.face, t.side): t for t in tabs}
-    sides = list(zip(roles.side_face.tolist(), roles.side_k.tolist()))
-    rows = np.array([q for q, fk in enumerate(sides) if fk in on_side], np.int64)
-    held = np.zeros(len(sides), bool)
-    if len(rows):
-        held[rows] = holds(roles.side_seam[rows], np.array([on_side[sides[q]].polygon for q in rows]))
-    inside = np.nonzero(~held)[0]
-    f = roles.side_face[inside].astype(np.int64)
-    opts = edge_options([str(s) for s in roles.side_seam[inside]], f, tabbed.fp[f],
-                        roles.side_k[inside].astype(np.int64), roles.side_seam[inside].astype(np.int64), cfg)
-    _, lost = choose(opts, 0.5 * cfg.margin, cfg.min_size)
-    full = set(opts.face[lost].tolist())
-    return [int(q) for q, g in zip(inside.tolist(), f.tolist()) if g in full]
 
 
 def _tab_net(mm: Mesh, local: list, sheet: Sheet, profile: Profile, eps: float, tol: Tolerance

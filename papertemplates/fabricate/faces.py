@@ -56,7 +56,7 @@ from ..simplify import (
     simplify,
     topology,
 )
-from .build import FabResult
+from .build import FabResult, fabricate
 from .fit import (
     CORNERS,
     FIT_LIMIT,
@@ -146,8 +146,15 @@ BOUNDED_GIVE_UP = 0.7
 #: the dinosaur within 1 %: none 356 faces, 92.0 % at the vertices, 16 s of collapse CPU; one pass 352,
 #: 92.7 %, 20 s; three 350, 93.2 %, 30 s (load 5-7): one, for the time fab may take
 BOUNDED_SMOOTH = 1
+#: ... or when neither estimate reaches its share, when its fabrication (the optimizer run this many
+#: steps on one worker: reproducible, and fab, which keeps the result, stays within its minute) prints a
+#: vertex label at the paper point of :data:`BOUNDED_POINT_SHARE` of the corners: the faces-flat
+#: estimates judge each face alone and each corner beside an id on any side, where fab cuts the seams
+#: that leave room for ids. The dinosaur's 1 % collapse: 92.7 % estimated; fabricated, 95.4-97.2 % at
+#: 200 steps (seeds 0-4), 94.7-96.0 % at 400 (seeds 0, 4), 94.6-95.7 % with fab's 30 s budget at load 5-7
+TRIAL_STEPS = 200
 #: which share auto took the collapse by (:class:`FaceChoice`.measure)
-CORNERS_MEASURE, POINTS_MEASURE = "corners", "points"
+CORNERS_MEASURE, POINTS_MEASURE, TRIAL_MEASURE = "corners", "points", "fabrication"
 
 
 @dataclass(frozen=True)
@@ -170,7 +177,10 @@ class FaceChoice:
     bounded_points : the share of its corners with a label at their vertex (:func:`.fit.point_share`)
     bounded_gave_up : whether it stopped early, unable to reach either share (:data:`BOUNDED_GIVE_UP`)
     measure : for BOUNDED, which share it was taken by: CORNERS_MEASURE (:data:`BOUNDED_SHARE` of the
-      corners with room of their own) or POINTS_MEASURE (:data:`BOUNDED_POINT_SHARE` at their vertices)
+      corners with room of their own), POINTS_MEASURE (:data:`BOUNDED_POINT_SHARE` at their vertices)
+      or TRIAL_MEASURE (that share at their paper points in a trial fabrication)
+    trial_points, trial_both : when the collapse was fabricated to judge it: the share of its corners with a
+      vertex label at their paper point, and of its seams with their id on both sides
     """
 
     faces: int
@@ -183,13 +193,16 @@ class FaceChoice:
     bounded_gave_up: bool = False
     bounded_points: float | None = None
     measure: str | None = None
+    trial_points: float | None = None
+    trial_both: float | None = None
 
     def describe(self) -> str:
         """What the count is, for fab's summary."""
         room = f"room for {100 * KEPT_SHARE:g} % of their corner labels"
         if self.rule == BOUNDED:
             by = (f"taken by the corners: {100 * BOUNDED_SHARE:g} % asked" if self.measure == CORNERS_MEASURE
-                  else f"taken by the vertices: {100 * BOUNDED_POINT_SHARE:g} % asked")
+                  else f"taken by the vertices: {100 * BOUNDED_POINT_SHARE:g} % asked" if self.measure == POINTS_MEASURE
+                  else f"taken by {self.trial_text()}: {100 * BOUNDED_POINT_SHARE:g} % asked")
             return (f"collapsed where faces lacked label room while the shape stayed within {SHAPE_AIM:g} %; "
                     f"{100 * (self.bounded_share or 0.0):.1f} % of their corner labels have room beside a seam id, "
                     f"{100 * (self.bounded_points or 0.0):.1f} % of the corners at a vertex with one ({by})")
@@ -198,6 +211,13 @@ class FaceChoice:
         if self.rule == NEAREST:
             return f"of the counts whose faces have {room}, the nearest the original"
         return f"the most faces with {room}"
+
+    def trial_text(self) -> str:
+        """What the trial fabrication of the collapse showed ('' when there was none)."""
+        if self.trial_points is None:
+            return ""
+        return (f"its fabrication labelling {100 * self.trial_points:.1f} % of the corners at their paper point, "
+                f"{100 * (self.trial_both or 0.0):.1f} % of the seams with their id on both sides")
 
 
 @dataclass(frozen=True, eq=False)
@@ -215,6 +235,8 @@ class Simplified:
     holes_open : holes left open (too wide to be a scanner's gap, or a rim that cannot be clipped)
     finer : for auto, when the shape is more than :data:`SHAPE_AIM` % off at its largest: about how
       many faces keep it within that (see :func:`_finer`)
+    fabricated : when auto judged the mesh by fabricating it (TRIAL_MEASURE), that fabrication, for
+      ``fab`` to keep instead of making it again
     """
 
     simplification: Simplification
@@ -226,6 +248,7 @@ class Simplified:
     holes_closed: int = 0
     holes_open: int = 0
     finer: int | None = None
+    fabricated: FabResult | None = None
 
     @property
     def mesh(self) -> Mesh:
@@ -280,6 +303,8 @@ class _Candidates:
         self.errors: dict[tuple[bool, int], float] = {}
         self.bounded: tuple[Simplification, BoundedCollapse] | None = None
         self.bounded_points = 0.0
+        #: the collapse as fabricated to judge it (:meth:`trial`)
+        self.fabricated: FabResult | None = None
         self.steps, self.total, self.t0 = 0, total, time.monotonic()
 
     def _step(self) -> None:
@@ -403,6 +428,18 @@ class _Candidates:
             self.bounded = (simp, replace(b, share=share))
         return self.bounded
 
+    def trial(self, mesh: Mesh) -> tuple[float, float]:
+        """`mesh` fabricated as ``fab`` fabricates it, the optimizer run :data:`TRIAL_STEPS` steps (kept as
+        `fabricated`): the shares of its corners with a vertex label at their paper point and of its
+        seams with their id on both sides (1.0 for a kind of label the profile does not print)."""
+        self._step()
+        self.fabricated = fabricate(mesh, self.profile, steps=TRIAL_STEPS)
+        labels = self.fabricated.stats.labels
+        points = labels.vertex_points
+        both = labels.seams_on_both_sides
+        return (points.kept / points.total if points is not None and points.total else 1.0,
+                both.kept / both.total if both is not None and both.total else 1.0)
+
     def fits(self, n: int) -> bool:
         s = self.get(n)
         return s is not None and s.rank is not None and s.rank >= _CORNERS
@@ -506,7 +543,8 @@ def choose_faces(mesh: Mesh, profile: Profile, progress=None) -> tuple[FaceChoic
         choice = plain if choice is None else replace(plain, bounded_faces=choice.bounded_faces,
                                                       bounded_share=choice.bounded_share,
                                                       bounded_gave_up=choice.bounded_gave_up,
-                                                      bounded_points=choice.bounded_points, tried=cand.steps)
+                                                      bounded_points=choice.bounded_points, tried=cand.steps,
+                                                      trial_points=choice.trial_points, trial_both=choice.trial_both)
     if progress is not None:
         progress(Progress(cand.steps, cand.steps, 0.0))
     return choice, cand
@@ -528,10 +566,15 @@ def _bounded(cand: _Candidates, chosen: int) -> FaceChoice | None:
     points = cand.bounded_points
     measure = (CORNERS_MEASURE if b.share >= BOUNDED_SHARE else POINTS_MEASURE if points >= BOUNDED_POINT_SHARE
                else None)
+    trial: tuple[float | None, float | None] = (None, None)
+    if measure is None and not b.gave_up:
+        trial = cand.trial(simp.mesh)
+        if trial[0] is not None and trial[0] >= BOUNDED_POINT_SHARE:
+            measure = TRIAL_MEASURE
     rule = BOUNDED if measure is not None else LABELS
     return FaceChoice(simp.mesh.n_faces if rule == BOUNDED else chosen, cand.steps, rule, chosen,
                       bounded_faces=simp.mesh.n_faces, bounded_share=b.share, bounded_gave_up=b.gave_up,
-                      bounded_points=points, measure=measure)
+                      bounded_points=points, measure=measure, trial_points=trial[0], trial_both=trial[1])
 
 
 def _nearer(cand: _Candidates, chosen: int, top: int) -> FaceChoice:
@@ -644,7 +687,8 @@ def prepare(mesh: Mesh, profile: Profile, progress=None) -> Simplified | None:
     err = (shape_error(closed, simp.mesh, ERROR_SAMPLES, k=ERROR_NEIGHBOURS).scaled(factor) if simp.mesh is not closed
            else ShapeError(0.0, 0.0, 0))
     extent, name = _extent(scaled_mesh(simp.mesh, factor), profile)
-    out = Simplified(simp, want, err, extent, name, choice, holes.closed, holes.left_open)
+    kept = cand.fabricated if choice is not None and choice.measure == TRIAL_MEASURE else None
+    out = Simplified(simp, want, err, extent, name, choice, holes.closed, holes.left_open, fabricated=kept)
     if want == "auto" and out.percent(err.max) > SHAPE_AIM:
         out = replace(out, finer=_finer(cand, simp.mesh.n_faces, factor, out))
     if want == "auto" and out.percent(err.mean) > AUTO_MEAN_ERROR:
@@ -691,7 +735,9 @@ def shape_note(profile: Profile, simplified: Simplified | None) -> list[str]:
         out.append(f"collapsing only where faces lack label room keeps the shape within {SHAPE_AIM:g} % ({when}), "
                    f"but only {100 * c.bounded_share:.0f} % of their corner labels have room beside a seam id "
                    f"and {100 * (c.bounded_points or 0.0):.0f} % of the corners are at a vertex with one "
-                   f"(auto takes that from {100 * BOUNDED_SHARE:g} % or {100 * BOUNDED_POINT_SHARE:g} %)")
+                   f"(auto takes that from {100 * BOUNDED_SHARE:g} % or {100 * BOUNDED_POINT_SHARE:g} %)"
+                   + (f"; {c.trial_text()} ({100 * BOUNDED_POINT_SHARE:g} % asked)" if c.trial_points is not None
+                      else ""))
     return out
 
 

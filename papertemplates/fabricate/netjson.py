@@ -78,6 +78,10 @@ def _auto_to_dict(choice) -> dict:
                           "corners_with_room": round(choice.bounded_share or 0.0, 4),
                           "corners_at_vertex_with_room": round(choice.bounded_points or 0.0, 4),
                           "taken_by": choice.measure}
+        if choice.trial_points is not None:
+            # what a trial fabrication of it printed (auto takes it by this when the estimates fall short)
+            out["bounded"]["fabrication"] = {"corners_at_their_paper_point": round(choice.trial_points, 4),
+                                             "seams_on_both_sides": round(choice.trial_both or 0.0, 4)}
     return out
 
 

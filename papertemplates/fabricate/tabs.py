@@ -608,55 +608,6 @@ def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
     return sorted(room.live(), key=lambda t: t.seam)
 
 
-def ids_off_crowded_faces(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
-                          tabs: TabsProfile, eps: float, placed: list[LocalTab], id_box, margin: float, holds,
-                          crowded) -> list[LocalTab]:
-    """Tabs moved across their seam where the face across cannot hold the seam ids it prints.
-
-    A seam side without a tab prints its id in its face; a small face with two such sides (or
-    one beside a tab too small for its id) has room for one id but not both. Moving the seam's
-    tab onto that side, where the tab holds the id, takes one id out of the face; the face the
-    tab leaves prints the id instead. A move is kept only where it leaves fewer seam sides whose
-    face cannot hold its ids (`crowded`), and under the rules of :func:`room_for_ids` (the
-    biggest listed tab that holds the id, under its partner face folded, meeting nothing).
-
-    crowded : callable(tabs list) -> seam sides (row of `roles`) whose id goes into a face that
-      cannot place every id it prints (the label placer's own test)
-    id_box, margin, holds : as for :func:`room_for_ids`
-    Returns the tabs sorted by seam.
-    """
-    if not tabs.enabled or not placed:
-        return placed
-    todo = crowded(placed)
-    if not todo:
-        return placed
-    side_seam = roles.side_seam.tolist()
-    where = _templates_of(roles, face_template, sorted({side_seam[q] for q in todo}))
-    room = _Room(mesh, roles, face_template, face_points, tabs, eps, placed, where)
-    slot = {t.seam: k for k, t in room.tab_at.items()}
-    under = _partner_corners(mesh, roles).tolist()
-    side_face, side_k = roles.side_face.tolist(), roles.side_k.tolist()
-    left = set(todo)
-    for q in todo:
-        s = side_seam[q]
-        k = slot.get(s)
-        if q not in left or k is None:
-            continue
-        old = room.tab_at[k]
-        if (old.face, old.side) == (side_face[q], side_k[q]):
-            continue                                   # the tab is on this side and cannot hold the id
-        if not room.hold_id(k, id_box(s), margin, holds, under, only=q):
-            continue
-        new = len(room.grid.lists) - 1
-        now = set(crowded(room.live()))
-        if len(now) < len(left):
-            left, slot[s] = now, new
-        else:                                          # the face the tab left is crowded instead
-            room.dead.discard(k)
-            room.dead.add(new)
-    return sorted(room.live(), key=lambda t: t.seam)
-
-
 #: degrees a tab fitted to its partner face (:func:`_id_shapes`) keeps inside the partner's corner angles
 ID_SHAPE_SLACK = 0.5
 
@@ -807,16 +758,14 @@ class _Room:
             return True
         return False
 
-    def hold_id(self, k: int, box: tuple[float, float], margin: float, holds, under: list,
-                only: int | None = None) -> bool:
-        """Replace the tab in grid slot `k` by the biggest listed tab of its seam (on seam side
-        `only` if given) whose box test (:func:`_box_fits`) passes, that stays under its partner
-        face when folded (`under`: the rows of :func:`_partner_corners`), hits nothing and `holds`
-        its id (see :func:`room_for_ids`); whether it was replaced."""
+    def hold_id(self, k: int, box: tuple[float, float], margin: float, holds, under: list) -> bool:
+        """Replace the tab in grid slot `k` by the biggest listed tab of its seam, then the tabs
+        fitted to its partner face (:func:`_id_shapes`), whose box test (:func:`_box_fits`)
+        passes, that stays under its partner face when folded (`under`: the rows of
+        :func:`_partner_corners`), hits nothing and `holds` its id (see :func:`room_for_ids`);
+        whether it was replaced."""
         old = self.tab_at[k]
         sides = self.sides.get(old.seam, [])
-        if only is not None:
-            sides = [q for q in sides if q == only]
         if not sides:
             return False
         length = float(self.length[sides[0]])
