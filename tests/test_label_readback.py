@@ -55,10 +55,15 @@ CASES = {
     "sphere": ("sphere56.obj", "150mm", None, 1.0, 0),
     "bunny-mc1908": ("bunny-mc1908.obj", "300mm", None, 0.62, 40),
     "bunny-69k-400": ("bunny-zipper-69k.ply", "200mm", 400, 0.75, 8),
-    "dino-auto": ("dino-mc5492.obj", "200mm", "auto", 0.95, 0),
+    "dino-auto": ("dino-mc5492.obj", "200mm", "auto", 0.75, 4),
     "bunny-69k-auto": ("bunny-zipper-69k.ply", "200mm", "auto", 0.94, 0),
 }
 _SLOW = {"bunny-69k-auto"}
+#: cases whose share of corners with a label at their paper point is asked apart from their own labels:
+#: the dinosaur at auto (its error-bounded collapse within 1 %, taken by its fabrication, which fab
+#: keeps: measured 95.5 % at their paper point, 78 % in their own corner, 3 of 181 seams with their id
+#: on one side; faces too small for two ids at 2 mm at its toes and crest)
+POINTS_LEAST = {"dino-auto": 0.95}
 
 
 @pytest.fixture(scope="module", params=[pytest.param(c, marks=pytest.mark.slow) if c in _SLOW else c
@@ -81,11 +86,13 @@ def printed(request, tmp_path_factory):
 
         profile = load_profile("a4-print", [f"model.height={height}", "model.faces=auto"])
         key = next(k for k, (file, _) in MESHES.items() if file == name)
-        mesh = auto_prepared(key, height).mesh
+        prepared = auto_prepared(key, height)
+        # what fab prints: auto's own fabrication where it judged the mesh by one
+        result = prepared.fabricated or fabricate(prepared.mesh, profile)
     else:
         mesh = load_mesh(DATA / name if faces is None else _simplified(out, name, faces))
         profile = load_profile("a4-print", [f"model.height={height}"])
-    result = fabricate(mesh, profile)
+        result = fabricate(mesh, profile)
     pdf = render_pdf(result.fabrication, result.mesh, style_from_profile(profile))
     reader = pypdf.PdfReader(io.BytesIO(pdf))
     sheets = [_texts(reader.pages[s.index], s.height) for s in result.fabrication.sheets]
@@ -231,7 +238,7 @@ def test_paper_points_read_back(printed):
     (inside the tab, nearer that end than the side's other end); and the count is the JSON's."""
     name, result, data, sheets = printed
     mm = result.mesh
-    least = CASES[name][3]
+    least = POINTS_LEAST.get(name, CASES[name][3])
     shown = 0
     for s in result.fabrication.sheets:
         texts: dict[str, list[np.ndarray]] = {}

@@ -531,31 +531,31 @@ def test_auto_second_rule_takes_the_fewest_within_the_aim_else_the_nearest():
     assert max(fake.relaxed) <= 160
 
 
-def test_auto_on_the_dinosaur_keeps_its_foot():
+def test_auto_takes_the_dinosaurs_collapse_by_its_fabrication():
     """dino-mc5492 at 200 mm: the first rule alone (98 % of the corner labels as decimated) gave 102
-    faces and the foot cut short (11.5 % of the height off); the second rule takes a relaxed count
-    whose faces still hold 98 % (measured: 156-160 faces, 4.6 %). Closed, no face turned.
+    faces and the foot cut short (11.5 % of the height off); the second rule's relaxed count (156-160
+    faces) is 4.6 % off. The third rule's collapse within 1 % (smoothed, its extremes pinned) has too
+    few corners with room by the faces-flat estimates (measured 75.5 % of their own, BOUNDED_SHARE
+    asks 90 %; 92.7 % at a vertex with one, BOUNDED_POINT_SHARE asks 95 %), but fabricated (the
+    optimizer TRIAL_STEPS steps, the seams where a face has no room for the id folded first) it
+    labels 95 % of the corners at their paper point: auto takes it by that, keeps the fabrication for
+    fab, and the summary says so. Closed, no face turned, within 1 % of the height."""
+    from papertemplates.fabricate.faces import BOUNDED_POINT_SHARE, TRIAL_MEASURE
 
-    The third rule (the collapse within 1 %, smoothed, its extremes pinned) was tried and not taken:
-    too few of its corners have room of their own (measured 75.5 %, BOUNDED_SHARE asks 90 %) or at a
-    vertex one of whose corners has (measured 92.7 %, BOUNDED_POINT_SHARE asks 95 %); the note gives
-    both numbers, so the choice between shape and labels is the reader's."""
-    from papertemplates.fabricate.faces import BOUNDED_POINT_SHARE
-
-    prof = load_profile("a4-print", ["model.height=200mm", "model.faces=auto"])
     s = auto_prepared("dino-mc5492")
     m = s.mesh
-    assert s.choice is not None and s.choice.relaxed and s.choice.labels_count < m.n_faces
-    assert topology(m.faces, len(m.vertices)).closed and _signed_volume(m) > 0
-    assert s.percent(s.error.max) <= 5.0 and s.percent(s.error.mean) <= 0.8
-    assert _corner_share(m, prof) >= KEPT_SHARE
     c = s.choice
-    assert c.rule != BOUNDED and c.measure is None and c.bounded_faces is not None
+    assert c is not None and c.rule == BOUNDED and c.measure == TRIAL_MEASURE
+    assert topology(m.faces, len(m.vertices)).closed and _signed_volume(m) > 0
+    assert s.percent(s.error.max) <= 1.0 + 0.01 and s.percent(s.error.mean) <= 0.4
     assert c.bounded_share is not None and c.bounded_share < BOUNDED_SHARE
-    assert c.bounded_points is not None and c.bounded_share < c.bounded_points < BOUNDED_POINT_SHARE
-    note = shape_note(prof, s)
-    assert any(f"{c.bounded_faces} faces" in t and "but only" in t and "at a vertex with one" in t
-               for t in note), note
+    assert c.bounded_points is not None and c.bounded_points < BOUNDED_POINT_SHARE
+    assert c.trial_points is not None and c.trial_points >= BOUNDED_POINT_SHARE
+    # the fabrication kept is of this mesh, and its counts are the choice's
+    assert s.fabricated is not None and s.fabricated.mesh.n_faces == m.n_faces
+    pts = s.fabricated.stats.labels.vertex_points
+    assert pts is not None and pts.kept / pts.total == pytest.approx(c.trial_points)
+    assert "its fabrication labelling" in c.describe() and "at their paper point" in c.describe()
 
 
 def test_point_share_counts_a_vertex_once_for_all_its_corners():
@@ -754,9 +754,11 @@ def test_the_json_says_how_auto_chose_and_both_label_shares():
     s = auto_prepared("dino-mc5492")
     got = simplified_to_dict(SimplifiedFile(s, "dino-mc5492-simplified.obj", b""))["auto"]
     c = s.choice
-    assert got["rule"] == c.rule == NEAREST
+    assert got["rule"] == c.rule == BOUNDED
     assert got["bounded"] == {"faces": c.bounded_faces, "corners_with_room": round(c.bounded_share, 4),
-                              "corners_at_vertex_with_room": round(c.bounded_points, 4), "taken_by": None}
+                              "corners_at_vertex_with_room": round(c.bounded_points, 4), "taken_by": "fabrication",
+                              "fabrication": {"corners_at_their_paper_point": round(c.trial_points, 4),
+                                              "seams_on_both_sides": round(c.trial_both, 4)}}
     json.dumps(got)                                                   # plain JSON types
     counted = replace(s, choice=None, requested=s.mesh.n_faces)
     assert "auto" not in simplified_to_dict(SimplifiedFile(counted, "x.obj", b""))
