@@ -390,8 +390,9 @@ def _tabs_for_ids(mm: Mesh, tabbed: TabbedTemplates, profile: Profile, eps: floa
         off = box_offsets(text_width(text, cfg.min_size), cfg.min_size, 0.0, reads_upside_down(text))
         return float(np.ptp(off[:, 0])), float(np.ptp(off[:, 1]))
 
+    # a simplified model is meant to carry every label: tabs fitted to their partner face too
     tabs = room_for_ids(mm, tabbed.roles, tabbed.ft, tabbed.fp, profile.tabs, eps, list(tabbed.tabs), id_box,
-                        cfg.margin, holds)
+                        cfg.margin, holds, fitted=profile.model.faces is not None)
     return replace(tabbed, tabs=tuple(tabs))
 
 

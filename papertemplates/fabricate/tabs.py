@@ -569,8 +569,8 @@ def free_tabless(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
 
 
 def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
-                 tabs: TabsProfile, eps: float, placed: list[LocalTab], id_box, margin: float, holds
-                 ) -> list[LocalTab]:
+                 tabs: TabsProfile, eps: float, placed: list[LocalTab], id_box, margin: float, holds,
+                 fitted: bool = False) -> list[LocalTab]:
     """Tabs too small for their seam id reshaped to one that holds it, where one fits.
 
     The seam id on the tab is what tells the person where the tab goes; a short seam's tab at
@@ -585,6 +585,9 @@ def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
     margin : mm the box keeps from the tab's sides
     holds : callable(seams (n,) int64, polygons (n, 4, 2) float64 mm) -> (n,) bool, whether a tab
       holds its seam's id (the label placer's own test; the box test above only picks candidates)
+    fitted : also try, after the listed tabs, tabs fitted to the partner face's corner angles
+      (:func:`_id_shapes`); they leave less room on tabs for template numbers (bunny-mc1908 at
+      150 mm: 65 of 74 numbers placed instead of 70), so fab asks for them on simplified models only
     Returns the tabs sorted by seam.
     """
     if not tabs.enabled or not placed:
@@ -604,7 +607,7 @@ def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
     slot = {id(t): k for k, t in room.tab_at.items()}
     under = _partner_corners(mesh, roles).tolist()
     for t in todo:
-        room.hold_id(slot[id(t)], box[t.seam], margin, holds, under)
+        room.hold_id(slot[id(t)], box[t.seam], margin, holds, under, fitted)
     return sorted(room.live(), key=lambda t: t.seam)
 
 
@@ -758,9 +761,10 @@ class _Room:
             return True
         return False
 
-    def hold_id(self, k: int, box: tuple[float, float], margin: float, holds, under: list) -> bool:
-        """Replace the tab in grid slot `k` by the biggest listed tab of its seam, then the tabs
-        fitted to its partner face (:func:`_id_shapes`), whose box test (:func:`_box_fits`)
+    def hold_id(self, k: int, box: tuple[float, float], margin: float, holds, under: list,
+                fitted: bool = False) -> bool:
+        """Replace the tab in grid slot `k` by the biggest listed tab of its seam, then (if `fitted`)
+        the tabs fitted to its partner face (:func:`_id_shapes`), whose box test (:func:`_box_fits`)
         passes, that stays under its partner face when folded (`under`: the rows of
         :func:`_partner_corners`), hits nothing and `holds` its id (see :func:`room_for_ids`);
         whether it was replaced."""
@@ -769,8 +773,9 @@ class _Room:
         if not sides:
             return False
         length = float(self.length[sides[0]])
-        fitted = ((q, shape) for q in sides for shape in _id_shapes(length, under[q], box, margin, self.tabs))
-        for q, shape in itertools.chain(_tries(length, sides, self.tabs), fitted):
+        extra = ((q, shape) for q in sides for shape in _id_shapes(length, under[q], box, margin, self.tabs)) \
+            if fitted else ()
+        for q, shape in itertools.chain(_tries(length, sides, self.tabs), extra):
             if not _box_fits(shape, length, box, margin) or not _under_partner(shape, under[q], length):
                 continue
             poly = _trapezoid_list(self.a[q], self.b[q], self.d[q], self.nrm[q], shape)
