@@ -50,7 +50,11 @@ def _simplified(tmp_path: Path, name: str, faces: int) -> Path:
 #: ``fab --faces auto`` does), every seam id on both sides, at least 95 % of the vertex labels. The
 #: 69k bunny (auto's error-bounded collapse: 662 faces, 0.90 % of its height off) keeps 95.7 % with
 #: fab's optimizer (benchmarks/bench_simplify.py) but less with the 10 optimizer steps the tests run
-#: (more templates, so more seam ids in faces): 0.94 here.
+#: (more templates, so more seam ids in faces): 0.94 here. The dinosaur at auto is its 1 % collapse
+#: (352 faces), taken by its fabrication (200 optimizer steps), which is what is read back here: 78 %
+#: of its corners carry their own label (95 % a label at their paper point, POINTS_LEAST), and up to 4
+#: of its seams may show their id on one side only (measured 1-9 of 180-183 on seeds 0-4; the faces
+#: at its toes and crest that hold one 2 mm id but not two).
 CASES = {
     "sphere": ("sphere56.obj", "150mm", None, 1.0, 0),
     "bunny-mc1908": ("bunny-mc1908.obj", "300mm", None, 0.62, 40),
