@@ -21,6 +21,7 @@ from ..unfold import UnfoldOptions, unfold
 from ..unfold.grow import check_faces_fit
 from ..unfold.metrics import compute_metrics
 from ..unfold.net import Net, Sheet, Template
+from .fit import no_id_room_edges
 from .labels import (Options, box_corners, box_offsets, choose_picks, edge_options, label_box, labels_of, paper_points,
                      place_on_tabs, place_template_numbers, reads_upside_down, share_points, tab_corner_options,
                      tab_number_options, tab_options, template_options, text_width, vertex_options)
@@ -154,7 +155,7 @@ def _fixed_steps() -> int | None:
 
 
 def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progress=None,
-            eps: float = 0.0, tol: Tolerance = TOL) -> tuple[Net, TabbedTemplates | None]:
+            eps: float = 0.0, tol: Tolerance = TOL, steps: int | None = None) -> tuple[Net, TabbedTemplates | None]:
     """The net as the profile's ``unfold`` says, and the tabs the optimizer's judge placed on it
     (None when none were: the paper's strategies, one candidate)."""
     u = profile.unfold
@@ -164,8 +165,12 @@ def _unfold(mesh: Mesh, sheet: Sheet, profile: Profile, notes: list[str], progre
         t = profile.tabs
         # the smallest tab: min_width at the steepest sides tabs.py falls back to
         room = TabRoom.of(t.min_length, t.min_width, max(t.angle, STEEP_SIDES[-1]), PULL_BACK) if t.enabled else None
+        if room is not None and profile.model.faces is not None and profile.labels.edge:
+            # a simplified model is meant to carry every label: a seam where a face has no room
+            # for its id is avoided as a seam too short for a tab is
+            room = replace(room, fold_first=no_id_room_edges(mesh, profile.labels))
         # one template per sheet: the fabrication lays out templates with their tabs itself
-        steps = _fixed_steps()
+        steps = _fixed_steps() if steps is None else steps
         try:
             # fixed steps run on one worker (a fixed net); else the optimizer's own choice of workers
             # the judge of the candidates runs within the budget too
@@ -257,10 +262,12 @@ def _transform(points: np.ndarray, rot: float, off) -> np.ndarray:
     return np.stack([c * x - s * y + off[0], s * x + c * y + off[1]], axis=-1)
 
 
-def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None) -> FabResult:
+def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None, steps: int | None = None
+              ) -> FabResult:
     """Turn `mesh` (in its own units) into sheets of paper as `profile` says.
 
     progress : callable(:class:`papertemplates.optimize.Progress`) while the optimizer runs
+    steps : run the optimizer exactly this many steps on one worker (as PAPERTEMPLATES_OPTIMIZE_STEPS)
     """
     notes: list[str] = []
     factor = model_scale(mesh, profile.model, profile.source)
@@ -268,7 +275,7 @@ def fabricate(mesh: Mesh, profile: Profile, tol: Tolerance = TOL, progress=None)
     sheet = unfolding_sheet(profile)
     _check_faces_fit(mm, sheet, profile, factor)
     eps = tol.length("overlap", max(profile.paper.width, profile.paper.height))
-    net, judged = _unfold(mm, sheet, profile, notes, progress, eps, tol)
+    net, judged = _unfold(mm, sheet, profile, notes, progress, eps, tol, steps)
     tabbed = _tabbed_templates(mm, net, sheet, profile, eps, tol, notes, judged)
     tabbed = _tabs_for_ids(mm, tabbed, profile, eps)
     outlines = _outlines(tabbed.templates, tabbed.tabs_of(), tabbed.roles, tabbed.ft, tabbed.fp, mm)
@@ -383,8 +390,9 @@ def _tabs_for_ids(mm: Mesh, tabbed: TabbedTemplates, profile: Profile, eps: floa
         off = box_offsets(text_width(text, cfg.min_size), cfg.min_size, 0.0, reads_upside_down(text))
         return float(np.ptp(off[:, 0])), float(np.ptp(off[:, 1]))
 
+    # a simplified model is meant to carry every label: tabs fitted to their partner face too
     tabs = room_for_ids(mm, tabbed.roles, tabbed.ft, tabbed.fp, profile.tabs, eps, list(tabbed.tabs), id_box,
-                        cfg.margin, holds)
+                        cfg.margin, holds, fitted=profile.model.faces is not None)
     return replace(tabbed, tabs=tuple(tabs))
 
 

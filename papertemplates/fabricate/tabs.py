@@ -569,8 +569,8 @@ def free_tabless(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
 
 
 def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_points: np.ndarray,
-                 tabs: TabsProfile, eps: float, placed: list[LocalTab], id_box, margin: float, holds
-                 ) -> list[LocalTab]:
+                 tabs: TabsProfile, eps: float, placed: list[LocalTab], id_box, margin: float, holds,
+                 fitted: bool = False) -> list[LocalTab]:
     """Tabs too small for their seam id reshaped to one that holds it, where one fits.
 
     The seam id on the tab is what tells the person where the tab goes; a short seam's tab at
@@ -585,6 +585,9 @@ def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
     margin : mm the box keeps from the tab's sides
     holds : callable(seams (n,) int64, polygons (n, 4, 2) float64 mm) -> (n,) bool, whether a tab
       holds its seam's id (the label placer's own test; the box test above only picks candidates)
+    fitted : also try, after the listed tabs, tabs fitted to the partner face's corner angles
+      (:func:`_id_shapes`); they leave less room on tabs for template numbers (bunny-mc1908 at
+      150 mm: 65 of 74 numbers placed instead of 70), so fab asks for them on simplified models only
     Returns the tabs sorted by seam.
     """
     if not tabs.enabled or not placed:
@@ -604,8 +607,42 @@ def room_for_ids(mesh: Mesh, roles: EdgeRoles, face_template: np.ndarray, face_p
     slot = {id(t): k for k, t in room.tab_at.items()}
     under = _partner_corners(mesh, roles).tolist()
     for t in todo:
-        room.hold_id(slot[id(t)], box[t.seam], margin, holds, under)
+        room.hold_id(slot[id(t)], box[t.seam], margin, holds, under, fitted)
     return sorted(room.live(), key=lambda t: t.seam)
+
+
+#: degrees a tab fitted to its partner face (:func:`_id_shapes`) keeps inside the partner's corner angles
+ID_SHAPE_SLACK = 0.5
+
+
+def _id_shapes(length: float, under_q: tuple, box: tuple[float, float], margin: float, tabs: TabsProfile
+               ) -> list[tuple]:
+    """Tabs on a seam of `length` fitted to hold an id box (width, height) and stay under the
+    partner face (`under_q`, a row of :func:`_partner_corners`): each side leans at the partner's
+    corner angle at its end (at most :data:`STEEP_SIDES`' steepest), tallest first, from
+    ``tabs.width`` down to the height the box needs with its margins; none below the profile's
+    minimum sizes or with a top shorter than a fifth of the seam. The listed shapes
+    (:func:`candidate_shapes`) lean both sides alike, so where one corner of the partner is sharp
+    and the other blunt none of them is both tall enough and under the partner."""
+    if length < tabs.min_length + SIZE_SLACK:
+        return []
+    steep = STEEP_SIDES[-1]
+    sa, ca, sb, cb = under_q
+    runs = []
+    for s_, c_ in ((sa, ca), (sb, cb)):
+        angle = min(math.degrees(math.atan2(s_, c_)) - ID_SHAPE_SLACK, steep)
+        if angle <= 0.0:
+            return []
+        runs.append(1.0 / math.tan(math.radians(angle)))
+    low = max(tabs.min_width + SIZE_SLACK, 2.0 * margin + box[1] + 1e-6)
+    out = []
+    for w in sorted({tabs.width, 0.5 * (tabs.width + low), low}, reverse=True):
+        if w < low - 1e-12 or w > tabs.width + 1e-12:
+            continue
+        r0, r1 = runs[0] * w, runs[1] * w
+        if length - r0 - r1 >= 0.2 * length:
+            out.append((w, 0.0, 0.0, r0, r1))
+    return out
 
 
 def _box_fits(shape: tuple, length: float, box: tuple[float, float], margin: float) -> bool:
@@ -724,17 +761,21 @@ class _Room:
             return True
         return False
 
-    def hold_id(self, k: int, box: tuple[float, float], margin: float, holds, under: list) -> bool:
-        """Replace the tab in grid slot `k` by the biggest listed tab of its seam whose box test
-        (:func:`_box_fits`) passes, that stays under its partner face when folded (`under`: the
-        rows of :func:`_partner_corners`), hits nothing and `holds` its id (see
-        :func:`room_for_ids`); whether it was replaced."""
+    def hold_id(self, k: int, box: tuple[float, float], margin: float, holds, under: list,
+                fitted: bool = False) -> bool:
+        """Replace the tab in grid slot `k` by the biggest listed tab of its seam, then (if `fitted`)
+        the tabs fitted to its partner face (:func:`_id_shapes`), whose box test (:func:`_box_fits`)
+        passes, that stays under its partner face when folded (`under`: the rows of
+        :func:`_partner_corners`), hits nothing and `holds` its id (see :func:`room_for_ids`);
+        whether it was replaced."""
         old = self.tab_at[k]
         sides = self.sides.get(old.seam, [])
         if not sides:
             return False
         length = float(self.length[sides[0]])
-        for q, shape in _tries(length, sides, self.tabs):
+        extra = ((q, shape) for q in sides for shape in _id_shapes(length, under[q], box, margin, self.tabs)) \
+            if fitted else ()
+        for q, shape in itertools.chain(_tries(length, sides, self.tabs), extra):
             if not _box_fits(shape, length, box, margin) or not _under_partner(shape, under[q], length):
                 continue
             poly = _trapezoid_list(self.a[q], self.b[q], self.d[q], self.nrm[q], shape)
