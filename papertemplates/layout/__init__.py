@@ -181,7 +181,7 @@ def _angles(i, geom, pts, width, height, rotate) -> tuple[list[float], float]:
         return [0.0], box
     share = box / (width * height)
     extra = 24 if share >= LARGE_SHARE else 4
-    return candidate_angles(geom, fit, extra=extra), box
+    return candidate_angles(hull, fit, extra=extra), box
 
 
 def _shape_rasters(geom, pts, tris, angles, pixel, grow, large: bool, exact: bool = False) -> ShapeRasters:

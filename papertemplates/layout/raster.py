@@ -37,12 +37,12 @@ from shapely import affinity
 
 
 def candidate_angles(geom, fit_angle: float | None, extra: int = 4) -> list[float]:
-    """Rotations worth trying: the fit orientation and the minimum-area rectangle's,
-    each with its quarter turns, and `extra` evenly spread ones (radians)."""
+    """Rotations worth trying: the fit orientation and the minimum-area rectangle's (of `geom`, a
+    shapely geometry: its hull gives the same rectangle), each with its quarter turns, and `extra`
+    evenly spread ones (radians)."""
     base = []
     if fit_angle is not None:
         base.append(-fit_angle)
-    geom = getattr(geom, "hull", geom)
     try:
         rect = shapely.minimum_rotated_rectangle(geom)
         xy = np.asarray(rect.exterior.coords) if rect.geom_type == "Polygon" else None
