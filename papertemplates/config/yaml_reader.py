@@ -64,9 +64,10 @@ def load_yaml(text: str, where: str):
         _refuse_duplicates(node, where)
         return loader.construct_document(node)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
+        marked = isinstance(exc, yaml.MarkedYAMLError)
+        mark = exc.problem_mark if marked else None
         at = f" at line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        problem = (exc.problem if marked else None) or (str(exc).splitlines() or ["unreadable"])[0]
         raise ConfigError(f"{where}: not valid YAML{at} ({problem})") from None
     except RecursionError:
         raise ConfigError(f"{where}: nested too deeply") from None
