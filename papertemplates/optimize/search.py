@@ -129,13 +129,13 @@ POLISH_EVERY = 0
 #: wall to judge (bunny, two workers, load 5)
 POOL = 3
 
-#: with tabs, one sheet of hull waste (:func:`~.solution.hull_waste`: what sprawling templates'
-#: convex hulls hold beyond twice their paper) costs this many mean edge lengths: sprawling
-#: templates print on more pages and cost pieces there (issue 9). 300, quiet 30 s default runs
-#: (benchmarks/RESULTS.md, "Session 13, final"): the bunny at 200 mm 23-26 pieces on 6 pages
-#: against 30-32 on 6-7, at 150 mm 30 against 34; the dinosaur 102-118 against 96-108 (its few
-#: large templates pay); the bunny's tab-less seams 2.0-2.2 % against 1.3-1.5 %
-COMPACT_WEIGHT = 300.0
+#: with tabs, one sheet of hull waste (:func:`~.solution.hull_waste`: what templates' convex
+#: hulls hold beyond their paper) costs this many mean edge lengths: sprawling templates
+#: print on more pages (issue 9). Off by default: at 1000 the bunny at 200 mm went on 6 pages
+#: in every run (7/7/7/6 without) for 32-37 pieces (26-37 without), but the sphere at 150 mm
+#: on the cutter's sheet (10 steps) took 4 pieces on 4 pages instead of 3 on 3: a template
+#: alone on its sheet gains nothing by being compact (benchmarks/RESULTS.md, session 10)
+COMPACT_WEIGHT = 0.0
 
 
 @dataclass(frozen=True)

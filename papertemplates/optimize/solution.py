@@ -23,15 +23,10 @@ CopiedPiece = tuple[list[int], list[tuple], list[int], float]
 #: share of a sheet a template's convex hull may take before :func:`hull_waste` counts it
 HULL_FREE = 0.25
 
-#: a template's hull may hold this many times its paper before :func:`hull_waste` counts it: a
-#: compact template (the sphere's hulls are 1.07x their paper) packs well whatever its size,
-#: the sprawling ones that cost pages hold 2-4x
-HULL_PAPER = 2.0
-
 
 def hull_waste(piece: Piece) -> float:
-    """Sheets of room a sprawling template claims: its convex hull's area less
-    :data:`HULL_PAPER` times its faces' (or :data:`HULL_FREE` of a sheet, when that is more).
+    """Sheets of room a template claims beyond its paper: its convex hull's area less its faces'
+    (less :data:`HULL_FREE` of a sheet, when more than its faces).
 
     A sprawling tree of a template leaves its concavities to smaller shapes at best (the
     packer nests by true shape, with a gap and a raster's margin between shapes), so what
@@ -39,17 +34,14 @@ def hull_waste(piece: Piece) -> float:
     36 templates of 2.36 sheets of paper in hulls of 4.69 sheets on 7 pages).
     """
     ctx = piece.ctx
-    sheet = ctx.w * ctx.h
-    x0, y0, x1, y1 = piece.tracker.box
-    if (x1 - x0) * (y1 - y0) <= HULL_FREE * sheet:
-        return 0.0                    # the hull lies in the box: nothing to count, no hull to make
     hull = convex_hull(np.asarray(piece.tracker.points, dtype=np.float64))
     if len(hull) < 3:
         return 0.0
     x, y = hull[:, 0], hull[:, 1]
     hull_area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    sheet = ctx.w * ctx.h
     paper = sum(ctx.area[f] for f in piece.order)
-    return max(0.0, hull_area - max(HULL_PAPER * paper, HULL_FREE * sheet)) / sheet
+    return max(0.0, hull_area - max(paper, HULL_FREE * sheet)) / sheet
 
 
 @dataclass

@@ -96,11 +96,6 @@ class OrientationTracker:
                 big = v
         return math.hypot(x1 - x0, y1 - y0) + 1e-9 * big < self._reach
 
-    @property
-    def box(self) -> tuple[float, float, float, float]:
-        """(x0, y0, x1, y1): the box of the points added, in the template's frame."""
-        return self._box
-
     def _grown(self, x: float, y: float) -> tuple:
         """The points' box with (x, y) in it."""
         x0, y0, x1, y1 = self._box
