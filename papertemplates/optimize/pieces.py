@@ -177,10 +177,10 @@ class Context:
         # joinable edges too short for a tab (or listed to fold first): each left as a seam is a
         # seam without glue (or without its id)
         short_edge = mesh.edge_length < self.short_len
-        self.short_side = mesh.side_length < self.short_len
         if tabs is not None and tabs.fold_first:
             short_edge[np.fromiter(tabs.fold_first, np.int64)] = True
-            self.short_side |= short_edge[mesh.face_edges]
+        #: (f, 3) bool: side k of face f is such an edge
+        self.short_side = short_edge[mesh.face_edges]
         self.short = self.short_side.tolist()
         self.n_short = int((short_edge & (mesh.edge_faces >= 2)).sum()) if tabs else 0
         #: the joinable edges too short for a tab, as (face, face across) with the lower face first:
